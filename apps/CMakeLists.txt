@@ -1,0 +1,21 @@
+# The dsemfem program: scene reading (deal.II ParameterHandler) and the commands.
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+
+add_library(dsemfem_app
+  scene/ModelSection.cpp
+  scene/Scene.cpp
+  scene/SceneReader.cpp
+  scene/SceneSchema.cpp
+  scene/TimeFunctionParser.cpp
+  commands/CommandGuard.cpp
+  commands/RunCommand.cpp
+  commands/SceneRunner.cpp
+)
+target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dsemfem_setup_dealii_target(dsemfem_app)
+target_link_libraries(dsemfem_app dsem_base Boost::program_options)
+
+add_executable(dsemfem dsemfem.cpp)
+dsemfem_setup_dealii_target(dsemfem)
+target_link_libraries(dsemfem dsemfem_app)

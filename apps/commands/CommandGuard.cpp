@@ -1,0 +1,40 @@
+#include "apps/commands/CommandGuard.h"
+
+#include "dsem/base/ExitCode.h"
+#include "dsem/base/InputError.h"
+#include "dsem/base/RunFailure.h"
+
+#include <deal.II/base/exceptions.h>
+
+#include <iostream>
+
+namespace dsemfem
+{
+  int CommandGuard::run(const std::string &program, const std::function<int()> &command)
+  {
+    try
+      {
+        return command();
+      }
+    catch (const dsem::InputError &e)
+      {
+        std::cerr << program << ": error: " << e.what() << "\n";
+        return dsem::exit_bad_input;
+      }
+    catch (const dsem::RunFailure &e)
+      {
+        std::cerr << program << ": run failed: " << e.what() << "\n";
+        return dsem::exit_run_failed;
+      }
+    catch (const dealii::ExceptionBase &e)
+      {
+        std::cerr << program << ": internal error (deal.II): " << e.what() << "\n";
+        return dsem::exit_internal_error;
+      }
+    catch (const std::exception &e)
+      {
+        std::cerr << program << ": internal error: " << e.what() << "\n";
+        return dsem::exit_internal_error;
+      }
+  }
+} // namespace dsemfem

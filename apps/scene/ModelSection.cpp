@@ -1,0 +1,294 @@
+#include "apps/scene/ModelSection.h"
+
+#include "apps/scene/TimeFunctionParser.h"
+#include "dsem/base/InputError.h"
+#include "dsem/model/SceneText.h"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace dsemfem
+{
+  using dsem::InputError;
+  using dsem::ParameterRange;
+  using dsem::SceneText;
+  using dealii::ParameterHandler;
+
+  void ModelSection::declare(SceneSchema &s)
+  {
+    s.declare_text("title", "", "any text", "A one-line description of the scene, copied into the summary.");
+    s.declare_selection("modules", "dsem", "dsem|fem|hybrid",
+                        "Which methods this scene builds and runs: dsem (the whole body as a sphere lattice),\n"
+                        "fem (the whole body as deal.II finite elements) or hybrid (DSEM region + FEM rest,\n"
+                        "joined by a bridging overlap; see subsection Coupling). Sections of methods not\n"
+                        "used are ignored.");
+
+    s.enter_subsection("Material");
+    s.declare_real("Young modulus", 200e9, ParameterRange::positive(), "Young's modulus E [Pa].");
+    s.declare_real("Poisson ratio", 0.3, ParameterRange::open(-1.0, 0.5), "Poisson's ratio nu.");
+    s.declare_real("density", 7850, ParameterRange::positive(), "Mass density rho [kg/m^3].");
+    s.declare_selection("plasticity", "none", "none|j2|spring",
+                        "none: linear elastic; j2: von Mises plasticity with radial return (DSEM per sphere,\n"
+                        "FEM per quadrature point); spring: seed-style elastic-perfectly-plastic springs\n"
+                        "(DSEM only).");
+    s.declare_real("yield stress", 250e6, ParameterRange::positive(), "Initial yield stress sigma_y [Pa] (plastic models).");
+    s.declare_real("hardening modulus", 0.0, ParameterRange::non_negative(),
+                   "Linear isotropic hardening modulus H [Pa]; 0 is perfect plasticity.");
+    s.leave_subsection();
+
+    s.enter_subsection("Geometry");
+    s.declare_real_list("origin", "0, 0, 0", 3, "Lower corner of the body's bounding box [m].");
+    s.declare_real_list("size", "1, 1, 1", 3,
+                        "Edge lengths of the body's bounding box in x, y, z [m]; a plate is thin in z.\n"
+                        "Each must be positive.");
+    s.leave_subsection();
+
+    s.enter_subsection("Boundary conditions");
+    s.declare_text("constraints", "",
+                   "a ';'-separated list of 'REGION : fixed [x] [y] [z]', 'REGION : displacement C = f(t), ...'\n"
+                   "or 'REGION : velocity C = f(t), ...' with C one of x, y, z",
+                   "Kinematic conditions. REGION is x-, x+, y-, y+, z-, z+ (a bounding face), all,\n"
+                   "box(x0, y0, z0, x1, y1, z1) or point(x, y, z). 'fixed' without components fixes all.\n"
+                   "Example: x- : fixed; x+ : displacement x = 1e-4*t");
+    s.leave_subsection();
+
+    s.enter_subsection("Loads");
+    s.declare_text("pressure", "", "a ';'-separated list of 'FACE : p(t)' with FACE one of x-, x+, y-, y+, z-, z+",
+                   "Uniform pressure [Pa] on bounding faces; positive pushes into the body.\n"
+                   "Example: z+ : 1e6*t");
+    s.declare_text("forces", "", "a ';'-separated list of 'REGION : fx(t), fy(t), fz(t)'",
+                   "Total force [N] on a region, shared equally by its nodes or spheres.\n"
+                   "Example: x+ : 0, 0, -100*t");
+    s.declare_real_list("body force", "0, 0, 0", 3, "Body force per unit volume [N/m^3], e.g. 0, 0, -9.81*rho.");
+    s.declare_text("body force factor", "1", "an expression in t", "Time factor multiplying the body force.");
+    s.leave_subsection();
+
+    s.enter_subsection("Analysis");
+    s.declare_selection("type", "static", "static|dynamic",
+                        "static: equilibrium at each load step, t is a load parameter from 0 to end time;\n"
+                        "dynamic: explicit time integration, t is physical time [s].");
+    s.declare_real("end time", 1.0, ParameterRange::positive(), "Final (pseudo-)time.");
+    s.declare_integer("load steps", 10, 1, 1000000, "Static analysis: number of equal load steps up to end time.");
+    s.declare_real("time step", 0.0, ParameterRange::non_negative(),
+                   "Dynamic analysis: fixed time step [s]; 0 chooses it from the stability bound.\n"
+                   "A fixed step above the bound is refused.");
+    s.declare_real("time step safety", 0.9, ParameterRange::half_open(1e-6, 1.0 + 1e-12),
+                   "Automatic time step = safety x (rigorous stability bound).");
+    s.leave_subsection();
+
+    s.enter_subsection("Output");
+    s.declare_bool("write fields", true, "Write XDMF+HDF5 field snapshots (fields.xdmf).");
+    s.declare_integer("field outputs", 20, 1, 100000, "Number of field snapshots over the run (the final state is always written).");
+    s.declare_integer("history outputs", 200, 1, 10000000, "Number of rows in history.csv over the run.");
+    s.declare_text("probes", "", "a ';'-separated list of 'NAME : REGION'",
+                   "Regions whose mean displacement is recorded in history.csv. Example: tip : x+");
+    s.declare_text("reactions", "", "a ';'-separated list of 'NAME : REGION'",
+                   "Constrained regions whose total reaction force is recorded in history.csv.\n"
+                   "Example: clamp : x-");
+    s.leave_subsection();
+  }
+
+  SceneModules ModelSection::parse_modules(const ParameterHandler &prm)
+  {
+    SceneModules m;
+    m.name = prm.get("modules");
+    m.dsem = m.name == "dsem" || m.name == "hybrid";
+    m.fem = m.name == "fem" || m.name == "hybrid";
+    m.coupling = m.name == "hybrid";
+    return m;
+  }
+
+  namespace
+  {
+    std::array<double, 3> get_vector(const ParameterHandler &prm, const std::vector<std::string> &path,
+                                     const std::string &name)
+    {
+      const std::vector<std::string> parts = SceneText::split_top_level(prm.get(path, name), ',');
+      return {{SceneText::to_double(parts.at(0)), SceneText::to_double(parts.at(1)), SceneText::to_double(parts.at(2))}};
+    }
+
+    dsem::Region parse_region(const std::string &text, const std::string &parameter, const std::string &entry)
+    {
+      try
+        {
+          return dsem::Region::parse(text);
+        }
+      catch (const std::invalid_argument &e)
+        {
+          throw InputError(parameter, entry, std::string("a region: ") + dsem::Region::syntax() + " (" + e.what() + ")");
+        }
+    }
+
+    int component_index(const std::string &c, const std::string &parameter, const std::string &entry)
+    {
+      if (c == "x")
+        return 0;
+      if (c == "y")
+        return 1;
+      if (c == "z")
+        return 2;
+      throw InputError(parameter, entry, "components named x, y or z (got '" + c + "')");
+    }
+
+    std::vector<std::string> entries_of(const ParameterHandler &prm, const std::vector<std::string> &path,
+                                        const std::string &name, const std::string &parameter)
+    {
+      try
+        {
+          return SceneText::split_top_level(prm.get(path, name), ';', true);
+        }
+      catch (const std::invalid_argument &e)
+        {
+          throw InputError(parameter, prm.get(path, name), e.what());
+        }
+    }
+
+    std::pair<std::string, std::string> labelled(const std::string &entry, const std::string &parameter,
+                                                 const std::string &form)
+    {
+      try
+        {
+          return SceneText::split_label(entry);
+        }
+      catch (const std::invalid_argument &)
+        {
+          throw InputError(parameter, entry, form);
+        }
+    }
+
+    std::vector<dsem::Constraint> parse_constraints(const ParameterHandler &prm)
+    {
+      const std::string parameter = "Boundary conditions/constraints";
+      const std::string form = "'REGION : fixed [x] [y] [z]' or 'REGION : displacement|velocity C = f(t), ...'";
+      std::vector<dsem::Constraint> constraints;
+      for (const std::string &entry : entries_of(prm, {"Boundary conditions"}, "constraints", parameter))
+        {
+          const auto [region_text, spec] = labelled(entry, parameter, form);
+          dsem::Constraint c;
+          c.region = parse_region(region_text, parameter, entry);
+          std::istringstream words(spec);
+          std::string type;
+          words >> type;
+          if (type == "fixed")
+            {
+              c.type = dsem::Constraint::Type::fixed;
+              std::string component;
+              bool any = false;
+              while (words >> component)
+                {
+                  c.components[component_index(component, parameter, entry)] = true;
+                  any = true;
+                }
+              if (!any)
+                c.components = {{true, true, true}};
+              for (auto &v : c.value)
+                v = dsem::TimeFunction::constant(0.0);
+            }
+          else if (type == "displacement" || type == "velocity")
+            {
+              c.type = type == "displacement" ? dsem::Constraint::Type::displacement : dsem::Constraint::Type::velocity;
+              const std::string rest = SceneText::trim(spec.substr(type.size()));
+              for (const std::string &assignment : SceneText::split_top_level(rest, ',', true))
+                {
+                  const auto eq = assignment.find('=');
+                  if (eq == std::string::npos)
+                    throw InputError(parameter, entry, form);
+                  const int d = component_index(SceneText::trim(assignment.substr(0, eq)), parameter, entry);
+                  c.components[d] = true;
+                  c.value[d] = TimeFunctionParser::parse(assignment.substr(eq + 1), parameter);
+                }
+              if (!(c.components[0] || c.components[1] || c.components[2]))
+                throw InputError(parameter, entry, form);
+            }
+          else
+            throw InputError(parameter, entry, form);
+          constraints.push_back(std::move(c));
+        }
+      return constraints;
+    }
+
+    std::vector<dsem::NamedRegion> parse_named_regions(const ParameterHandler &prm, const std::string &name)
+    {
+      const std::string parameter = "Output/" + name;
+      std::vector<dsem::NamedRegion> regions;
+      for (const std::string &entry : entries_of(prm, {"Output"}, name, parameter))
+        {
+          const auto [label, region_text] = labelled(entry, parameter, "'NAME : REGION'");
+          if (label.empty() || label.find_first_of(",\" ") != std::string::npos)
+            throw InputError(parameter, entry, "a NAME without spaces, commas or quotes");
+          for (const auto &r : regions)
+            if (r.name == label)
+              throw InputError(parameter, entry, "distinct names (" + label + " appears twice)");
+          regions.push_back({label, parse_region(region_text, parameter, entry)});
+        }
+      return regions;
+    }
+  } // namespace
+
+  dsem::Model ModelSection::parse(const ParameterHandler &prm)
+  {
+    dsem::Model model;
+    model.title = prm.get("title");
+
+    const std::vector<std::string> material{"Material"};
+    model.material.young_modulus = prm.get_double(material, "Young modulus");
+    model.material.poisson_ratio = prm.get_double(material, "Poisson ratio");
+    model.material.density = prm.get_double(material, "density");
+    const std::string plasticity = prm.get(material, "plasticity");
+    model.material.plasticity = plasticity == "j2"       ? dsem::PlasticityModel::j2
+                                : plasticity == "spring" ? dsem::PlasticityModel::spring
+                                                         : dsem::PlasticityModel::none;
+    model.material.yield_stress = prm.get_double(material, "yield stress");
+    model.material.hardening_modulus = prm.get_double(material, "hardening modulus");
+
+    model.geometry.origin = get_vector(prm, {"Geometry"}, "origin");
+    model.geometry.size = get_vector(prm, {"Geometry"}, "size");
+    for (int d = 0; d < 3; ++d)
+      if (!(model.geometry.size[d] > 0))
+        throw InputError("Geometry/size", prm.get({"Geometry"}, "size"), "three positive lengths");
+
+    model.constraints = parse_constraints(prm);
+
+    const std::vector<std::string> loads{"Loads"};
+    for (const std::string &entry : entries_of(prm, loads, "pressure", "Loads/pressure"))
+      {
+        const auto [face_text, value] = labelled(entry, "Loads/pressure", "'FACE : p(t)'");
+        dsem::PressureLoad p;
+        p.face = parse_region(face_text, "Loads/pressure", entry);
+        if (p.face.kind != dsem::Region::Kind::face)
+          throw InputError("Loads/pressure", entry, "a bounding face x-, x+, y-, y+, z- or z+");
+        p.value = TimeFunctionParser::parse(value, "Loads/pressure");
+        model.loads.pressures.push_back(std::move(p));
+      }
+    for (const std::string &entry : entries_of(prm, loads, "forces", "Loads/forces"))
+      {
+        const auto [region_text, value] = labelled(entry, "Loads/forces", "'REGION : fx(t), fy(t), fz(t)'");
+        dsem::RegionForce f;
+        f.region = parse_region(region_text, "Loads/forces", entry);
+        const std::vector<std::string> parts = SceneText::split_top_level(value, ',');
+        if (parts.size() != 3)
+          throw InputError("Loads/forces", entry, "three force components 'fx(t), fy(t), fz(t)'");
+        for (int d = 0; d < 3; ++d)
+          f.value[d] = TimeFunctionParser::parse(parts[d], "Loads/forces");
+        model.loads.forces.push_back(std::move(f));
+      }
+    model.loads.body_force = get_vector(prm, loads, "body force");
+    model.loads.body_force_factor = TimeFunctionParser::parse(prm.get(loads, "body force factor"), "Loads/body force factor");
+
+    const std::vector<std::string> analysis{"Analysis"};
+    model.analysis.type =
+      prm.get(analysis, "type") == "dynamic" ? dsem::Analysis::Type::dynamic : dsem::Analysis::Type::static_solve;
+    model.analysis.end_time = prm.get_double(analysis, "end time");
+    model.analysis.n_load_steps = prm.get_integer(analysis, "load steps");
+    model.analysis.time_step = prm.get_double(analysis, "time step");
+    model.analysis.time_step_safety = prm.get_double(analysis, "time step safety");
+
+    const std::vector<std::string> output{"Output"};
+    model.output.write_fields = prm.get_bool(output, "write fields");
+    model.output.n_field_outputs = prm.get_integer(output, "field outputs");
+    model.output.n_history_outputs = prm.get_integer(output, "history outputs");
+    model.output.probes = parse_named_regions(prm, "probes");
+    model.output.reactions = parse_named_regions(prm, "reactions");
+    return model;
+  }
+} // namespace dsemfem

@@ -1,0 +1,62 @@
+#include "apps/scene/Scene.h"
+
+#include "apps/scene/SceneReader.h"
+#include "dsem/base/InputError.h"
+#include "dsem/io/AtomicFile.h"
+
+#include <ostream>
+#include <sstream>
+
+namespace dsemfem
+{
+  Scene::Scene()
+    : prm_(std::make_unique<dealii::ParameterHandler>())
+    , schema_(std::make_unique<SceneSchema>(*prm_))
+  {
+    ModelSection::declare(*schema_);
+  }
+
+  void Scene::read(const std::string &file_name, const std::vector<std::string> &overrides)
+  {
+    file_name_ = file_name;
+    SceneReader reader(*prm_, *schema_);
+    reader.read_file(file_name);
+    for (const std::string &assignment : overrides)
+      reader.apply_override(assignment);
+    const std::string source = "scene '" + file_name + "'";
+    try
+      {
+        schema_->check_ranges(*prm_);
+        modules_ = ModelSection::parse_modules(*prm_);
+        model_ = ModelSection::parse(*prm_);
+      }
+    catch (const dsem::InputError &e)
+      {
+        throw e.source().empty() ? e.with_source(source) : e;
+      }
+  }
+
+  void Scene::print_parameters(std::ostream &out, ListingFormat format) const
+  {
+    switch (format)
+      {
+      case ListingFormat::prm:
+        schema_->print_prm(out, *prm_);
+        break;
+      case ListingFormat::json:
+        prm_->print_parameters(out, dealii::ParameterHandler::OutputStyle::JSON);
+        break;
+      case ListingFormat::markdown:
+        schema_->print_markdown(out);
+        break;
+      }
+  }
+
+  void Scene::write_resolved(const std::filesystem::path &file) const
+  {
+    std::ostringstream text;
+    text << "# Resolved from " << file_name_ << "\n";
+    schema_->print_prm(text, *prm_);
+    dsem::AtomicFile::write(file, text.str());
+  }
+} // namespace dsemfem

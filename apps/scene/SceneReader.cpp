@@ -1,0 +1,299 @@
+#include "apps/scene/SceneReader.h"
+
+#include "dsem/base/InputError.h"
+#include "dsem/model/SceneText.h"
+
+#include <deal.II/base/path_search.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace dsemfem
+{
+  using dsem::InputError;
+  using dsem::SceneText;
+
+  namespace
+  {
+    std::string join(const std::vector<std::string> &items, const std::string &separator)
+    {
+      std::string out;
+      for (std::size_t i = 0; i < items.size(); ++i)
+        out += (i ? separator : "") + items[i];
+      return out;
+    }
+
+    std::string info_of(const dealii::ExceptionBase &e)
+    {
+      std::ostringstream s;
+      e.print_info(s);
+      return s.str();
+    }
+
+    // The subsection path open at a given line of a .prm file (lines counted from 1).
+    std::vector<std::string> subsection_path_at(const std::string &file_name, int line_number)
+    {
+      std::ifstream in(file_name);
+      std::vector<std::string> path;
+      std::string line;
+      for (int n = 1; n < line_number && std::getline(in, line); ++n)
+        {
+          const std::string t = SceneText::trim(line.substr(0, line.find('#')));
+          if (t.rfind("subsection ", 0) == 0)
+            path.push_back(SceneText::trim(t.substr(11)));
+          else if (t == "end" && !path.empty())
+            path.pop_back();
+        }
+      return path;
+    }
+
+    std::string line_of(const std::string &file_name, int line_number)
+    {
+      std::ifstream in(file_name);
+      std::string line;
+      for (int n = 1; n <= line_number && std::getline(in, line); ++n)
+        {
+        }
+      return SceneText::trim(line);
+    }
+
+    std::string source_of(const std::string &file_name, int line)
+    {
+      return "scene '" + file_name + "'" + (line > 0 ? ", line " + std::to_string(line) : std::string());
+    }
+  } // namespace
+
+  SceneReader::SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema)
+    : prm_(prm), schema_(schema)
+  {}
+
+  void SceneReader::read_file(const std::string &file_name)
+  {
+    const std::string allowed = "an existing, readable scene file ending in .prm or .json";
+    const std::filesystem::path path(file_name);
+    if (!std::filesystem::is_regular_file(path))
+      throw InputError("SCENE", file_name, allowed + " (no such file)");
+    if (!std::ifstream(file_name))
+      throw InputError("SCENE", file_name, allowed + " (cannot be read)");
+    const std::string extension = path.extension().string();
+    if (extension == ".prm")
+      read_prm(file_name);
+    else if (extension == ".json")
+      read_json(file_name);
+    else
+      throw InputError("SCENE", file_name, allowed);
+  }
+
+  [[noreturn]] void SceneReader::unknown_entry(const std::vector<std::string> &path, const std::string &name,
+                                               const std::string &value, const std::string &source) const
+  {
+    const std::string where = path.empty() ? std::string("at the top level") : "in subsection '" + join(path, "/") + "'";
+    const std::vector<std::string> names = schema_.entry_names_in(path);
+    const std::vector<std::string> subsections = schema_.subsections_in(path);
+    std::string allowed = "a declared parameter " + where + ": " + (names.empty() ? std::string("(none)") : join(names, ", "));
+    if (!subsections.empty())
+      allowed += "; subsections: " + join(subsections, ", ");
+    allowed += " (see dsemfem run --print-parameters)";
+    const std::string full = path.empty() ? name : join(path, "/") + "/" + name;
+    throw InputError(full, value, allowed, source);
+  }
+
+  void SceneReader::read_prm(const std::string &file_name)
+  {
+    try
+      {
+        prm_.parse_input(file_name, "", false, false);
+      }
+    catch (const dealii::ParameterHandler::ExcInvalidEntryForPattern &e)
+      {
+        const std::string info = info_of(e);
+        std::smatch m;
+        static const std::regex pattern(
+          R"(Line <(\d+)> of file <([^>]*)>:\s*The entry value\s*([\s\S]*?)\s*for the entry named\s*([\s\S]*?)\s*does not match)");
+        if (!std::regex_search(info, m, pattern))
+          throw InputError("SCENE", file_name, "a valid scene file: " + SceneText::trim(info));
+        const int line = std::stoi(m[1]);
+        const std::string file = m[2];
+        const std::vector<std::string> path = subsection_path_at(file, line);
+        const std::string name = m[4];
+        const std::string full = path.empty() ? name : join(path, "/") + "/" + name;
+        const SceneSchema::Entry *entry = schema_.find(full);
+        throw InputError(full, m[3], entry ? entry->allowed : std::string("see dsemfem run --print-parameters"),
+                         source_of(file, line));
+      }
+    catch (const dealii::ParameterHandler::ExcCannotParseLine &e)
+      {
+        const std::string info = info_of(e);
+        std::smatch m;
+        static const std::regex undeclared(R"(Line <(\d+)> of file <([^>]*)>: No entry with name <([^>]*)> was declared)");
+        static const std::regex any_line(R"(Line <(\d+)> of file <([^>]*)>)");
+        if (std::regex_search(info, m, undeclared))
+          {
+            const int line = std::stoi(m[1]);
+            const std::string file = m[2];
+            const std::string text = line_of(file, line);
+            const auto eq = text.find('=');
+            const std::string value = eq == std::string::npos ? "" : SceneText::trim(text.substr(eq + 1));
+            unknown_entry(subsection_path_at(file, line), m[3], value, source_of(file, line));
+          }
+        if (std::regex_search(info, m, any_line))
+          {
+            const int line = std::stoi(m[1]);
+            const std::string file = m[2];
+            throw InputError("(line syntax)", line_of(file, line),
+                             "'set NAME = VALUE', 'subsection NAME', 'end', 'include FILE' or a # comment",
+                             source_of(file, line));
+          }
+        throw InputError("SCENE", file_name, "a valid scene file: " + SceneText::trim(info));
+      }
+    catch (const dealii::ParameterHandler::ExcNoSubsection &e)
+      {
+        const std::string info = info_of(e);
+        std::smatch m;
+        static const std::regex pattern(R"(Line <(\d+)> of file <([^>:]*)[>]?: There is no such subsection to be entered: (.*))");
+        if (std::regex_search(info, m, pattern))
+          {
+            const int line = std::stoi(m[1]);
+            const std::string file = m[2];
+            const std::vector<std::string> path = subsection_path_at(file, line);
+            const std::vector<std::string> subs = schema_.subsections_in(path);
+            const std::string text = line_of(file, line);
+            const std::string name = SceneText::trim(text.substr(std::min<std::size_t>(text.size(), 11)));
+            throw InputError("subsection " + (path.empty() ? name : join(path, "/") + "/" + name), name,
+                             "a declared subsection" + (path.empty() ? std::string() : " of '" + join(path, "/") + "'") +
+                               ": " + join(subs, ", "),
+                             source_of(file, line));
+          }
+        throw InputError("SCENE", file_name, "a valid scene file: " + SceneText::trim(info));
+      }
+    catch (const dealii::ParameterHandler::ExcUnbalancedSubsections &)
+      {
+        throw InputError("subsection/end", "unbalanced", "one 'end' for every 'subsection'", source_of(file_name, 0));
+      }
+    catch (const dealii::PathSearch::ExcFileNotFound &e)
+      {
+        throw InputError("include", SceneText::trim(info_of(e)), "an existing file", source_of(file_name, 0));
+      }
+    catch (const dealii::ExceptionBase &e)
+      {
+        throw InputError("SCENE", file_name, "a valid scene file: " + SceneText::trim(info_of(e)));
+      }
+  }
+
+  void SceneReader::set_entry(const std::vector<std::string> &path, const std::string &name, const std::string &value,
+                              const std::string &source)
+  {
+    const std::string full = path.empty() ? name : join(path, "/") + "/" + name;
+    const SceneSchema::Entry *entry = schema_.find(full);
+    if (!entry)
+      {
+        // A path that goes through an undeclared subsection: report the first wrong part.
+        std::vector<std::string> known;
+        for (const std::string &part : path)
+          {
+            const std::vector<std::string> subs = schema_.subsections_in(known);
+            if (std::find(subs.begin(), subs.end(), part) == subs.end())
+              throw InputError("subsection " + (known.empty() ? part : join(known, "/") + "/" + part), part,
+                               "a declared subsection: " + join(subs, ", "), source);
+            known.push_back(part);
+          }
+        unknown_entry(path, name, value, source);
+      }
+    for (const std::string &sub : path)
+      prm_.enter_subsection(sub);
+    try
+      {
+        prm_.set(name, value);
+      }
+    catch (const dealii::ExceptionBase &)
+      {
+        for (std::size_t i = 0; i < path.size(); ++i)
+          prm_.leave_subsection();
+        throw InputError(full, value, entry->allowed, source);
+      }
+    for (std::size_t i = 0; i < path.size(); ++i)
+      prm_.leave_subsection();
+  }
+
+  void SceneReader::read_json(const std::string &file_name)
+  {
+    nlohmann::json document;
+    try
+      {
+        std::ifstream in(file_name);
+        document = nlohmann::json::parse(in);
+      }
+    catch (const nlohmann::json::exception &e)
+      {
+        throw InputError("SCENE", file_name, std::string("well-formed JSON (") + e.what() + ")");
+      }
+    if (!document.is_object())
+      throw InputError("SCENE", file_name, "a JSON object whose members are subsections and parameters");
+
+    const std::string source = source_of(file_name, 0);
+    std::vector<std::string> path;
+    // Objects are subsections; a leaf is a string, number or boolean, or deal.II's own
+    // {"value": ...} object as written by --print-parameters --format json.
+    std::function<void(const nlohmann::json &)> walk = [&](const nlohmann::json &object) {
+      for (auto it = object.begin(); it != object.end(); ++it)
+        {
+          const nlohmann::json &v = it.value();
+          const std::string key = it.key();
+          const std::string full = path.empty() ? key : join(path, "/") + "/" + key;
+          const bool is_entry = schema_.find(full) != nullptr;
+          const nlohmann::json *leaf = &v;
+          if (v.is_object() && is_entry && v.contains("value"))
+            leaf = &v.at("value");
+          if (leaf->is_object())
+            {
+              path.push_back(key);
+              walk(*leaf);
+              path.pop_back();
+              continue;
+            }
+          std::string text;
+          if (leaf->is_string())
+            text = leaf->get<std::string>();
+          else if (leaf->is_boolean())
+            text = leaf->get<bool>() ? "true" : "false";
+          else if (leaf->is_number())
+            text = leaf->dump();
+          else if (leaf->is_array())
+            {
+              for (std::size_t i = 0; i < leaf->size(); ++i)
+                {
+                  const nlohmann::json &item = (*leaf)[i];
+                  text += (i ? ", " : "") + (item.is_string() ? item.get<std::string>() : item.dump());
+                }
+            }
+          else
+            throw InputError(full, leaf->dump(), "a string, number, boolean or array", source);
+          set_entry(path, key, text, source);
+        }
+    };
+    walk(document);
+  }
+
+  void SceneReader::apply_override(const std::string &assignment)
+  {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos)
+      throw InputError("--set", assignment, "'Subsection/Parameter name = value'");
+    const std::string full = SceneText::trim(assignment.substr(0, eq));
+    const std::string value = SceneText::trim(assignment.substr(eq + 1));
+    std::vector<std::string> path = SceneSchema::split_path(full);
+    for (std::string &p : path)
+      p = SceneText::trim(p);
+    if (path.empty() || path.back().empty())
+      throw InputError("--set", assignment, "'Subsection/Parameter name = value'");
+    const std::string name = path.back();
+    path.pop_back();
+    set_entry(path, name, value, "--set");
+  }
+} // namespace dsemfem

@@ -1,0 +1,36 @@
+// Reads a scene file (.prm in deal.II ParameterHandler syntax, or .json) and command-line
+// overrides into a ParameterHandler declared by a SceneSchema. Every failure becomes a
+// dsem::InputError naming the file (and line), the full parameter path, the value given and
+// what is allowed; nothing else is thrown.
+#pragma once
+
+#include "apps/scene/SceneSchema.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+
+namespace dsemfem
+{
+  class SceneReader
+  {
+  public:
+    SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema);
+
+    void read_file(const std::string &file_name);
+    // "Material/Young modulus = 70e9" (spaces around '=' optional).
+    void apply_override(const std::string &assignment);
+
+  private:
+    void read_prm(const std::string &file_name);
+    void read_json(const std::string &file_name);
+    // Sets one entry given as a full path; errors attributed to `source`.
+    void set_entry(const std::vector<std::string> &path, const std::string &name, const std::string &value,
+                   const std::string &source);
+    [[noreturn]] void unknown_entry(const std::vector<std::string> &path, const std::string &name,
+                                    const std::string &value, const std::string &source) const;
+
+    dealii::ParameterHandler &prm_;
+    const SceneSchema &schema_;
+  };
+} // namespace dsemfem

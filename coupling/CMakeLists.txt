@@ -1,0 +1,1 @@
+# coupling: bridging-overlap DSEM/FEM coupling (filled by the coupling issue).

@@ -1,0 +1,19 @@
+# dsem: the deal.II-free part of dsemfem. dsem_base holds what every module shares (errors,
+# run folders, writers, the method-independent model); dsem holds the sphere-lattice method.
+add_library(dsem_base
+  base/InputError.cpp
+  base/ParameterRange.cpp
+  io/AtomicFile.cpp
+  io/CsvWriter.cpp
+  io/ProgressLine.cpp
+  io/RunFolder.cpp
+  io/XdmfPointWriter.cpp
+  model/Region.cpp
+  model/SceneText.cpp
+  model/TimeFunction.cpp
+)
+target_include_directories(dsem_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(dsem_base SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(dsem_base PUBLIC ${HDF5_C_DEFINITIONS})
+target_compile_options(dsem_base PRIVATE ${DSEMFEM_DSEM_FLAGS})
+target_link_libraries(dsem_base PUBLIC ${HDF5_C_LIBRARIES} MPI::MPI_C nlohmann_json::nlohmann_json)

@@ -1,0 +1,47 @@
+// The folder one run writes: fields (XDMF+HDF5), CSV histories, log.txt, the resolved scene and,
+// written last and only when the run completed, summary.json. A completed folder is never
+// overwritten without force; a folder that is not a run folder is never cleared.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace dsem
+{
+  class RunFolder
+  {
+  public:
+    static constexpr const char *summary_file = "summary.json";
+    static constexpr const char *log_file = "log.txt";
+    static constexpr const char *failure_file = "failure.txt";
+
+    // Throws InputError (parameter "--out") for a completed run without force, or for a non-empty
+    // directory that is not a run folder. Otherwise creates the directory (emptying an old run).
+    // echo: also print log messages on standard output.
+    RunFolder(const std::filesystem::path &directory, bool force, bool echo = true);
+
+    const std::filesystem::path &directory() const { return directory_; }
+    std::filesystem::path path(const std::string &file_name) const { return directory_ / file_name; }
+
+    // A line for log.txt (and the terminal when echo is on).
+    void message(const std::string &line);
+
+    // Completes the run: writes summary.json atomically. Call once, after every other output.
+    void write_summary(const nlohmann::json &summary);
+    // Records why the run did not complete (log.txt and failure.txt); no summary is written.
+    void record_failure(const std::string &reason);
+
+    bool completed() const { return completed_; }
+    static bool is_completed(const std::filesystem::path &directory);
+    static bool is_run_folder(const std::filesystem::path &directory);
+
+  private:
+    std::filesystem::path directory_;
+    std::ofstream log_;
+    bool echo_;
+    bool completed_ = false;
+  };
+} // namespace dsem

@@ -1,0 +1,27 @@
+// The physical problem of a scene, independent of the method that solves it: DSEM, FEM and the
+// hybrid all read this, so one scene can be solved by each and compared.
+#pragma once
+
+#include "dsem/model/Analysis.h"
+#include "dsem/model/Constraint.h"
+#include "dsem/model/Geometry.h"
+#include "dsem/model/Loads.h"
+#include "dsem/model/Material.h"
+#include "dsem/model/OutputSettings.h"
+
+#include <string>
+#include <vector>
+
+namespace dsem
+{
+  struct Model
+  {
+    std::string title;
+    Material material;
+    Geometry geometry;
+    std::vector<Constraint> constraints;
+    Loads loads;
+    Analysis analysis;
+    OutputSettings output;
+  };
+} // namespace dsem

@@ -1,0 +1,1 @@
+# fem: deal.II finite-element module (filled by the FEM issue).

@@ -1,0 +1,26 @@
+# Unit and integration tests (GoogleTest, registered one by one with ctest).
+include(GoogleTest)
+
+# Tests of deal.II-free code.
+add_executable(test_base
+  base/test_parameter_range.cpp
+  base/test_csv_writer.cpp
+  base/test_progress_line.cpp
+  base/test_run_folder.cpp
+  base/test_xdmf_point_writer.cpp
+  base/test_region.cpp
+)
+target_link_libraries(test_base PRIVATE dsem_base GTest::gtest_main)
+gtest_discover_tests(test_base DISCOVERY_TIMEOUT 60)
+
+# Scene reading and the dsemfem command line (deal.II ParameterHandler).
+add_executable(test_scene
+  scene/test_scene_reader.cpp
+  scene/test_command_line.cpp
+)
+dsemfem_setup_dealii_target(test_scene)
+target_link_libraries(test_scene dsemfem_app GTest::gtest_main)
+target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                              DSEMFEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(test_scene dsemfem)
+gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
