@@ -39,14 +39,18 @@ find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(GTest REQUIRED)
 
-# Flags for our own deal.II-free code (dsem/). deal.II targets get deal.II's flags.
-set(DSEMFEM_NATIVE ON CACHE BOOL "Compile dsem kernels for the build machine (-march=native)")
-set(DSEMFEM_DSEM_FLAGS -Wall -Wextra -Wpedantic)
+# Instruction set: the same for every translation unit. Eigen's aligned allocation depends on
+# it, so code compiled with and without AVX-512 must never share Eigen objects (an allocation
+# from one freed by the other corrupts the heap). deal.II's own vectorisation width is fixed in
+# its config.h, so this is safe for deal.II code too.
+set(DSEMFEM_NATIVE ON CACHE BOOL "Compile for the build machine's instruction set (-march=native)")
+if(DSEMFEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# Extra flags for our own deal.II-free code (dsem/). deal.II targets get deal.II's flags.
+set(DSEMFEM_DSEM_FLAGS -Wall -Wextra -Wpedantic -Wno-maybe-uninitialized)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   list(APPEND DSEMFEM_DSEM_FLAGS -O3)
-  if(DSEMFEM_NATIVE)
-    list(APPEND DSEMFEM_DSEM_FLAGS -march=native)
-  endif()
 endif()
 
 # Reduce compile time and memory of deal.II translation units: deal.II's flags carry -g.

@@ -2,19 +2,24 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 add_library(dsemfem_app
+  scene/DsemSection.cpp
   scene/ModelSection.cpp
   scene/Scene.cpp
   scene/SceneReader.cpp
   scene/SceneSchema.cpp
   scene/TimeFunctionParser.cpp
+  bench/Benchmark.cpp
+  bench/CantileverStaticBenchmark.cpp
+  commands/BenchCommand.cpp
   commands/CommandGuard.cpp
+  commands/DsemRunner.cpp
   commands/RunCommand.cpp
   commands/SceneRunner.cpp
 )
 target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dsemfem_setup_dealii_target(dsemfem_app)
-target_link_libraries(dsemfem_app dsem_base Boost::program_options)
+target_link_libraries(dsemfem_app dsem Boost::program_options)
 
 add_executable(dsemfem dsemfem.cpp)
 dsemfem_setup_dealii_target(dsemfem)

@@ -14,10 +14,13 @@
 //   ... run completed in 0.4 s; summary: runs/block/summary.json
 //
 // Exit codes: 0 success, 1 internal error, 2 bad input (nothing written), 3 run failed.
+#include "apps/commands/BenchCommand.h"
 #include "apps/commands/CommandGuard.h"
 #include "apps/commands/RunCommand.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
+
+#include <deal.II/base/mpi.h>
 
 #include <iostream>
 #include <string>
@@ -44,6 +47,8 @@ namespace
 
 int main(int argc, char **argv)
 {
+  // The FEM's parallel::distributed mesh and Trilinos need MPI (one rank is fine).
+  dealii::Utilities::MPI::MPI_InitFinalize mpi_session(argc, argv);
   const std::vector<std::string> arguments(argv + 1, argv + argc);
   if (arguments.empty() || arguments[0] == "help" || arguments[0] == "--help" || arguments[0] == "-h")
     {
@@ -55,7 +60,9 @@ int main(int argc, char **argv)
   return dsemfem::CommandGuard::run("dsemfem", [&]() -> int {
     if (command == "run")
       return dsemfem::RunCommand::main(rest);
-    if (command == "report" || command == "study" || command == "check" || command == "bench")
+    if (command == "bench")
+      return dsemfem::BenchCommand::main(rest);
+    if (command == "report" || command == "study" || command == "check")
       throw dsem::InputError("COMMAND", command, "run (the '" + command + "' command is not in this version yet)");
     throw dsem::InputError("COMMAND", command, "run, report, study, check, bench or help");
   });

@@ -17,3 +17,24 @@ target_include_directories(dsem_base SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(dsem_base PUBLIC ${HDF5_C_DEFINITIONS})
 target_compile_options(dsem_base PRIVATE ${DSEMFEM_DSEM_FLAGS})
 target_link_libraries(dsem_base PUBLIC ${HDF5_C_LIBRARIES} MPI::MPI_C nlohmann_json::nlohmann_json)
+
+# The sphere-lattice method. Eigen for sparse tangents; CHOLMOD (SuiteSparse) for their
+# supernodal Cholesky factorisation.
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+add_library(dsem
+  bonds/InternalForce.cpp
+  bonds/LatticeStiffness.cpp
+  bonds/TangentStiffness.cpp
+  calibration/StiffnessCalibration.cpp
+  integrators/ExplicitIntegrator.cpp
+  io/DsemOutput.cpp
+  lattice/CubicLattice.cpp
+  solvers/DynamicRelaxationSolver.cpp
+  solvers/StaticNewtonSolver.cpp
+  system/DsemSimulation.cpp
+  system/DsemSystem.cpp
+)
+target_include_directories(dsem SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
+target_compile_options(dsem PRIVATE ${DSEMFEM_DSEM_FLAGS})
+target_link_libraries(dsem PUBLIC dsem_base Eigen3::Eigen ${CHOLMOD_LIBRARY})

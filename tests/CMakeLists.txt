@@ -13,14 +13,26 @@ add_executable(test_base
 target_link_libraries(test_base PRIVATE dsem_base GTest::gtest_main)
 gtest_discover_tests(test_base DISCOVERY_TIMEOUT 60)
 
+# The DSEM elastic core (deal.II-free).
+add_executable(test_dsem
+  dsem/test_lattice.cpp
+  dsem/test_patch.cpp
+  dsem/test_kernel.cpp
+  dsem/test_static.cpp
+  dsem/test_dynamics.cpp
+  dsem/test_stability.cpp
+)
+target_link_libraries(test_dsem PRIVATE dsem GTest::gtest_main)
+gtest_discover_tests(test_dsem DISCOVERY_TIMEOUT 60)
+
 # Scene reading and the dsemfem command line (deal.II ParameterHandler).
 add_executable(test_scene
   scene/test_scene_reader.cpp
   scene/test_command_line.cpp
+  scene/test_dsem_runs.cpp
 )
 dsemfem_setup_dealii_target(test_scene)
 target_link_libraries(test_scene dsemfem_app GTest::gtest_main)
-target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
-                                              DSEMFEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>")
 add_dependencies(test_scene dsemfem)
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)

@@ -1,5 +1,6 @@
 #include "apps/commands/SceneRunner.h"
 
+#include "apps/commands/DsemRunner.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 
@@ -7,7 +8,10 @@ namespace dsemfem
 {
   std::unique_ptr<SceneRunner> SceneRunner::make(const Scene &scene)
   {
-    throw dsem::InputError("modules", scene.modules().name, "a module built into this version (none yet)",
+    const SceneModules &modules = scene.modules();
+    if (modules.dsem && !modules.fem)
+      return DsemRunner::make(scene);
+    throw dsem::InputError("modules", modules.name, "dsem (the " + modules.name + " module is not in this version yet)",
                            "scene '" + scene.file_name() + "'");
   }
 } // namespace dsemfem

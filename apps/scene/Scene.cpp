@@ -1,5 +1,6 @@
 #include "apps/scene/Scene.h"
 
+#include "apps/scene/DsemSection.h"
 #include "apps/scene/SceneReader.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -14,6 +15,7 @@ namespace dsemfem
     , schema_(std::make_unique<SceneSchema>(*prm_))
   {
     ModelSection::declare(*schema_);
+    DsemSection::declare(*schema_);
   }
 
   void Scene::read(const std::string &file_name, const std::vector<std::string> &overrides)

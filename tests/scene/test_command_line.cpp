@@ -1,33 +1,17 @@
 // The dsemfem program end to end: exit codes, messages on bad input, no run folder left behind.
+#include "CommandRunner.h"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
 namespace
 {
-  struct Result
-  {
-    int exit_code;
-    std::string output;
-  };
-
-  Result run(const std::string &arguments)
-  {
-    const std::string command = std::string(DSEMFEM_BINARY) + " " + arguments + " 2>&1";
-    FILE *pipe = popen(command.c_str(), "r");
-    std::string output;
-    std::array<char, 4096> buffer;
-    while (pipe && fgets(buffer.data(), buffer.size(), pipe))
-      output += buffer.data();
-    const int status = pipe ? pclose(pipe) : -1;
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-  }
+  using Result = dsemfem_test::CommandResult;
+  Result run(const std::string &arguments) { return dsemfem_test::run_dsemfem(arguments); }
 
   std::string write_scene(const std::string &name, const std::string &text)
   {

@@ -1,0 +1,28 @@
+#include "apps/commands/DsemRunner.h"
+
+#include "apps/scene/DsemSection.h"
+#include "apps/scene/Scene.h"
+#include "dsem/base/InputError.h"
+#include "dsem/system/DsemSimulation.h"
+
+namespace dsemfem
+{
+  std::unique_ptr<SceneRunner> DsemRunner::make(const Scene &scene)
+  {
+    try
+      {
+        const dsem::DsemSettings settings = DsemSection::parse(scene.prm());
+        auto simulation = std::make_unique<dsem::DsemSimulation>(scene.model(), settings);
+        return std::unique_ptr<SceneRunner>(new DsemRunner(std::move(simulation)));
+      }
+    catch (const dsem::InputError &e)
+      {
+        throw e.source().empty() ? e.with_source("scene '" + scene.file_name() + "'") : e;
+      }
+  }
+
+  DsemRunner::DsemRunner(std::unique_ptr<dsem::DsemSimulation> simulation) : simulation_(std::move(simulation)) {}
+  DsemRunner::~DsemRunner() = default;
+
+  void DsemRunner::run(dsem::RunFolder &folder, nlohmann::json &summary) { simulation_->run(folder, summary); }
+} // namespace dsemfem

@@ -1,0 +1,65 @@
+// Runs a scene with modules = fem: the whole body as deal.II finite elements (fem/), static
+// (incremental Newton) or explicit dynamic, writing fields, histories, line samples and the
+// summary into the run folder.
+#pragma once
+
+#include "apps/commands/SceneRunner.h"
+#include "fem/FemSettings.h"
+
+#include <memory>
+#include <vector>
+
+namespace fem
+{
+  class SolidMechanicsProblem;
+  class FemPostProcessor;
+} // namespace fem
+
+namespace dsem
+{
+  class CsvWriter;
+}
+
+namespace dsemfem
+{
+  class Scene;
+
+  class FemRunner : public SceneRunner
+  {
+  public:
+    // Parses subsection FEM, builds the mesh, DoFs, regions and (dynamic) the time step: every
+    // check that can reject the scene. Throws dsem::InputError.
+    static std::unique_ptr<SceneRunner> make(const Scene &scene);
+    ~FemRunner() override;
+    void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
+
+  private:
+    FemRunner(const Scene &scene, const fem::FemSettings &settings);
+    void run_static(dsem::RunFolder &folder, nlohmann::json &summary);
+    void run_dynamic(dsem::RunFolder &folder, nlohmann::json &summary);
+
+    // Energies of one history row: kinetic, strain, work of loads and supports, dissipated.
+    struct EnergyRow
+    {
+      double kinetic = 0, strain = 0, external_work = 0, dissipated = 0, balance_error = 0;
+    };
+    void open_outputs(dsem::RunFolder &folder, bool dynamic);
+    // History row; extra: Newton iterations and cut-backs (static) or nothing (dynamic).
+    void record_history(std::size_t step, double time, const EnergyRow &energy, const std::vector<double> &extra);
+    // Field snapshot and line samples (needs the recovered stresses: call post_->update() first).
+    void record_fields(dsem::RunFolder &folder, double time);
+    void fill_results(nlohmann::json &summary) const;
+
+    fem::FemSettings settings_;
+    std::unique_ptr<fem::SolidMechanicsProblem> problem_;
+    std::unique_ptr<fem::FemPostProcessor> post_;
+    std::vector<unsigned int> line_ids_;
+    double time_step_ = 0;
+    double critical_time_step_ = 0;
+    double setup_seconds_ = 0;
+    double output_seconds_ = 0;
+    bool is_root_ = true;
+    std::unique_ptr<dsem::CsvWriter> history_;
+    std::vector<std::unique_ptr<dsem::CsvWriter>> line_files_;
+  };
+} // namespace dsemfem

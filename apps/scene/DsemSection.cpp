@@ -1,0 +1,101 @@
+#include "apps/scene/DsemSection.h"
+
+#include "dsem/base/InputError.h"
+
+namespace dsemfem
+{
+  using dsem::ParameterRange;
+
+  void DsemSection::declare(SceneSchema &s)
+  {
+    s.enter_subsection("DSEM");
+    s.declare_selection("convention", "centres", "centres|filled",
+                        "Where the body surface lies: centres = through the outer sphere centres (n spheres\n"
+                        "span (n-1) L); filled = each sphere owns a full L^3 cube (n spheres span n L).");
+    s.declare_real("sphere radius", 0.05, ParameterRange::positive(),
+                   "Sphere radius r [m]; the lattice spacing is L = 2 r and must divide the body sizes.\n"
+                   "Ignored when 'layers' > 0.");
+    s.declare_integer("layers", 0, 0, 100000,
+                      "Number of sphere layers through the z thickness (> 0 sets the radius from it;\n"
+                      "at least 2); 0 uses 'sphere radius'.");
+    s.declare_selection("stiffness model", "objective", "objective|classic",
+                        "objective: central springs on the current length plus rotation-free cell terms\n"
+                        "(tangential for nu < 1/4, volumetric for nu > 1/4); zero force under any rigid motion,\n"
+                        "stable for 0 <= nu < 1/2. classic: the seed's linear normal + tangential pair springs\n"
+                        "(negative tangential springs for nu > 1/4; unstable above nu = 1/3).");
+    s.declare_real("closure eta", 1.0, ParameterRange::positive(),
+                   "Closure kn_diagonal / kn_edge of the spring calibration (DESIGN 4.1). The objective\n"
+                   "model needs non-negative tangential springs; eta = 1 always gives them.");
+    s.declare_selection("boundary rule", "cell", "cell|uniform",
+                        "cell: a bond's stiffness is scaled by the share of basic cubes that contain it\n"
+                        "(1/2 in a free face, 1/4 along a free edge), exact for uniform strain in the centres\n"
+                        "convention; uniform: interior stiffness everywhere (the seed's baseline).");
+
+    s.enter_subsection("Dynamics");
+    s.declare_selection("damping", "none", "none|rayleigh|cundall|adaptive",
+                        "Damping of dynamic analyses: none, rayleigh (alpha M + beta K, reduces the stable\n"
+                        "step), cundall (local non-viscous) or adaptive (dynamic relaxation); the last two\n"
+                        "are for static answers only.");
+    s.declare_real("rayleigh alpha", 0.0, ParameterRange::non_negative(), "Mass-proportional damping alpha [1/s].");
+    s.declare_real("rayleigh beta", 0.0, ParameterRange::non_negative(), "Stiffness-proportional damping beta [s].");
+    s.declare_real("cundall alpha", 0.5, ParameterRange::half_open(0.0, 1.0), "Cundall local damping coefficient.");
+    s.declare_bool("allow unstable time step", false,
+                   "Expert: run a fixed 'Analysis/time step' above the stability bound (for stability\n"
+                   "studies); the run is stopped with a diagnosis when it goes unstable.");
+    s.declare_real("energy growth limit", 10.0, ParameterRange::greater_than(1.0),
+                   "Instability detection: stop when kinetic + strain energy exceeds this many times the\n"
+                   "energy ever put in (initial energy plus work of loads and supports).");
+    s.leave_subsection();
+
+    s.enter_subsection("Static solver");
+    s.declare_selection("method", "newton", "newton|dynamic relaxation",
+                        "newton: Newton on the assembled sparse lattice tangent; dynamic relaxation:\n"
+                        "explicit steps with 'relaxation damping' until equilibrium.");
+    s.declare_real("tolerance", 1e-10, ParameterRange::open(0.0, 1.0),
+                   "Convergence: net force norm on free spheres <= tolerance x the applied force scale.");
+    s.declare_integer("max iterations", 50, 1, 10000, "Newton iterations per load step.");
+    s.declare_bool("line search", true, "Backtracking line search in Newton.");
+    s.declare_selection("relaxation damping", "adaptive", "adaptive|cundall",
+                        "Damping for dynamic relaxation: adaptive (Kilic-Madenci) or cundall.");
+    s.declare_integer("max relaxation steps", 1000000, 1, 2000000000, "Dynamic relaxation steps per load step.");
+    s.leave_subsection();
+    s.leave_subsection();
+  }
+
+  dsem::DsemSettings DsemSection::parse(const dealii::ParameterHandler &prm)
+  {
+    dsem::DsemSettings d;
+    const std::vector<std::string> p{"DSEM"};
+    d.convention = prm.get(p, "convention") == "filled" ? dsem::GeometryConvention::filled
+                                                       : dsem::GeometryConvention::centres;
+    d.sphere_radius = prm.get_double(p, "sphere radius");
+    d.layers = static_cast<unsigned int>(prm.get_integer(p, "layers"));
+    if (d.layers == 1)
+      throw dsem::InputError("DSEM/layers", "1", "0 (use the sphere radius) or at least 2 (fewer than 2 spheres across)");
+    d.stiffness_model =
+      prm.get(p, "stiffness model") == "classic" ? dsem::StiffnessModel::classic : dsem::StiffnessModel::objective;
+    d.closure_eta = prm.get_double(p, "closure eta");
+    d.boundary_rule = prm.get(p, "boundary rule") == "uniform" ? dsem::BoundaryRule::uniform : dsem::BoundaryRule::cell;
+
+    const std::vector<std::string> dyn{"DSEM", "Dynamics"};
+    const std::string damping = prm.get(dyn, "damping");
+    d.damping = damping == "rayleigh"  ? dsem::Damping::rayleigh
+                : damping == "cundall" ? dsem::Damping::cundall
+                : damping == "adaptive" ? dsem::Damping::adaptive
+                                        : dsem::Damping::none;
+    d.rayleigh_alpha = prm.get_double(dyn, "rayleigh alpha");
+    d.rayleigh_beta = prm.get_double(dyn, "rayleigh beta");
+    d.cundall_alpha = prm.get_double(dyn, "cundall alpha");
+    d.allow_unstable_time_step = prm.get_bool(dyn, "allow unstable time step");
+    d.energy_growth_limit = prm.get_double(dyn, "energy growth limit");
+
+    const std::vector<std::string> st{"DSEM", "Static solver"};
+    d.static_method = prm.get(st, "method") == "newton" ? dsem::StaticMethod::newton : dsem::StaticMethod::dynamic_relaxation;
+    d.static_tolerance = prm.get_double(st, "tolerance");
+    d.max_newton_iterations = static_cast<unsigned int>(prm.get_integer(st, "max iterations"));
+    d.line_search = prm.get_bool(st, "line search");
+    d.relaxation_damping = prm.get(st, "relaxation damping") == "cundall" ? dsem::Damping::cundall : dsem::Damping::adaptive;
+    d.max_relaxation_steps = static_cast<std::size_t>(prm.get_integer(st, "max relaxation steps"));
+    return d;
+  }
+} // namespace dsemfem

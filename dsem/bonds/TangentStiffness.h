@@ -1,0 +1,24 @@
+// The assembled tangent stiffness K = d^2 W / du^2 of a lattice at displacement u, as an Eigen
+// sparse matrix over the 3 n displacement components (dof 3 s + c). Used by the static Newton
+// solver, by eigenvalue stability checks and by tests of the force kernel.
+#pragma once
+
+#include "dsem/base/VectorField.h"
+#include "dsem/bonds/LatticeStiffness.h"
+
+#include <Eigen/SparseCore>
+
+namespace dsem
+{
+  class TangentStiffness
+  {
+  public:
+    static Eigen::SparseMatrix<double> assemble(const LatticeStiffness &stiffness, const VectorField &u);
+
+    // d f_i / d u_j = -K_b for bond (s, d) with relative displacement du = u_j - u_i: the block
+    // K_b enters K as [K_b, -K_b; -K_b, K_b].
+    static void bond_block(const LatticeStiffness &stiffness, std::size_t s, int d, const double du[3], double K[3][3]);
+    // 24 x 24 tangent of the cell terms of cell c (objective model) at corner displacements uc.
+    static void cell_matrix(const LatticeStiffness &stiffness, std::size_t c, const double uc[8][3], double Kc[24][24]);
+  };
+} // namespace dsem

@@ -1,0 +1,73 @@
+// Central differences (leapfrog: velocities at half steps) for a DsemSystem, with the damping of
+// DsemSettings: none, Rayleigh (alpha M + beta K), Cundall local, adaptive dynamic relaxation.
+// Every step updates the energy balance and checks for instability (non-finite values, or more
+// positive energy than was ever put in times DsemSettings::energy_growth_limit); an unstable run
+// throws dsem::RunFailure naming the step, the sphere and a suggested time step.
+#pragma once
+
+#include "dsem/base/VectorField.h"
+#include "dsem/integrators/EnergyBalance.h"
+#include "dsem/system/DsemSettings.h"
+#include "dsem/system/DsemSystem.h"
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+namespace dsem
+{
+  class ExplicitIntegrator
+  {
+  public:
+    // damping: usually system.settings().damping (dynamic) or a relaxation damping (static).
+    ExplicitIntegrator(const DsemSystem &system, double time_step, Damping damping);
+
+    // Starts at time t0 from displacement u0 and velocity v0 (zero when empty).
+    void initialize(double t0, const VectorField &u0 = {}, const VectorField &v0 = {});
+    void step();
+
+    // Quasi-static use (dynamic relaxation): loads and supports follow `load_time` instead of the
+    // integration time; changing it moves prescribed supports to their new values at once.
+    void freeze_loads_at(double load_time);
+
+    double time() const { return time_; }
+    double time_step() const { return dt_; }
+    std::size_t n_steps() const { return n_steps_; }
+    const VectorField &displacement() const { return u_; }
+    const VectorField &half_step_velocity() const { return v_; }
+    // Velocity at the current integer step (mean of the neighbouring half steps).
+    VectorField velocity() const;
+    const VectorField &internal_force() const { return f_int_; }
+    const VectorField &external_force() const { return f_ext_; }
+    const EnergyBalance &energies() const { return energies_; }
+
+    // Sum of support reactions on the given spheres (force of the supports on the body).
+    std::array<double, 3> reaction(const std::vector<std::size_t> &spheres) const;
+    // Euclidean norm of the net force on free dofs, and of all applied forces (for convergence).
+    double residual_norm() const;
+    double force_scale() const;
+
+  private:
+    double load_time() const { return frozen_ ? load_time_ : time_; }
+    // Internal and external forces at the current displacement (and the strain energy).
+    void compute_forces();
+    // v(n+1/2) from v(n-1/2) and the forces at n, with damping and constraints; then the support
+    // reactions and the energies at step n.
+    void kick();
+    void check_stability() const;
+
+    const DsemSystem &system_;
+    double dt_;
+    Damping damping_;
+    double time_ = 0, load_time_ = 0;
+    bool frozen_ = false;
+    std::size_t n_steps_ = 0;
+    VectorField u_, v_, f_int_, f_ext_, reaction_, f_int_old_;
+    std::vector<double> inv_mass_;
+    std::vector<std::uint8_t> free_;
+    EnergyBalance energies_;      // all at the current integer step
+    double kinetic_free_ = 0;     // kinetic energy of the free components (instability check)
+    double last_dissipation_ = 0; // dissipation of the last kick (a re-kick replaces it)
+    VectorField v_previous_;      // v(n-1/2): the half-step velocity before the last kick
+  };
+} // namespace dsem

@@ -1,0 +1,48 @@
+// What a DSEM run writes into its run folder: field snapshots of the spheres (fields.xdmf +
+// fields.h5: displacement, velocity, force, Love-Weber stress, and class, mass, volume as static
+// fields) and history.csv (energies, probe displacements, support reactions).
+#pragma once
+
+#include "dsem/base/VectorField.h"
+#include "dsem/integrators/EnergyBalance.h"
+#include "dsem/io/CsvWriter.h"
+#include "dsem/io/RunFolder.h"
+#include "dsem/io/XdmfPointWriter.h"
+#include "dsem/system/DsemSystem.h"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dsem
+{
+  class DsemOutput
+  {
+  public:
+    struct NamedSet
+    {
+      std::string name;
+      std::vector<std::size_t> spheres;
+    };
+
+    DsemOutput(RunFolder &folder, const DsemSystem &system);
+
+    const std::vector<NamedSet> &probes() const { return probes_; }
+    const std::vector<NamedSet> &reactions() const { return reactions_; }
+
+    void write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force);
+    // reactions: one total per reaction set, in the order of reactions().
+    void write_history(std::size_t step, double time, const EnergyBalance &energies, const VectorField &u,
+                       const std::vector<std::array<double, 3>> &reactions);
+
+    std::array<double, 3> mean_displacement(const NamedSet &set, const VectorField &u) const;
+    std::size_t n_field_outputs() const { return fields_ ? fields_->n_steps() : 0; }
+
+  private:
+    const DsemSystem &system_;
+    std::unique_ptr<XdmfPointWriter> fields_;
+    std::unique_ptr<CsvWriter> history_;
+    std::vector<NamedSet> probes_, reactions_;
+  };
+} // namespace dsem

@@ -1,0 +1,11 @@
+// Where the body surface lies relative to the outer sphere centres (DESIGN §4.3).
+#pragma once
+
+namespace dsem
+{
+  enum class GeometryConvention
+  {
+    centres, // surface through the outer centres: n spheres across span (n-1) L
+    filled   // every sphere owns a full L^3 cube: n spheres across span n L
+  };
+} // namespace dsem

@@ -1,0 +1,177 @@
+#include "dsem/solvers/StaticNewtonSolver.h"
+
+#include "dsem/base/RunFailure.h"
+#include "dsem/bonds/TangentStiffness.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace dsem
+{
+  StaticNewtonSolver::StaticNewtonSolver(const DsemSystem &system) : system_(system)
+  {
+    free_index_.assign(system.n_dofs(), -1);
+    for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
+      if (!system.is_constrained(dof))
+        free_index_[dof] = static_cast<long>(n_free_++);
+  }
+
+  double StaticNewtonSolver::residual(double t, const VectorField &u, std::vector<double> &r_free, double &scale) const
+  {
+    const std::size_t n = system_.n_spheres();
+    VectorField f_int(n), f_ext(n);
+    system_.internal_force().compute(u, f_int);
+    system_.external_force(t, f_ext);
+    r_free.assign(n_free_, 0.0);
+    double norm = 0, applied = 0, supports = 0;
+    for (int d = 0; d < 3; ++d)
+      for (std::size_t s = 0; s < n; ++s)
+        {
+          const double F = f_int.component(d)[s] + f_ext.component(d)[s];
+          const double fe = f_ext.component(d)[s];
+          const long i = free_index_[3 * s + d];
+          applied += fe * fe;
+          if (i >= 0)
+            {
+              r_free[i] = F;
+              norm += F * F;
+            }
+          else
+            supports += F * F;
+        }
+    scale = std::max(std::sqrt(applied), std::sqrt(supports));
+    return std::sqrt(norm);
+  }
+
+  StaticNewtonSolver::Report StaticNewtonSolver::solve(double t, VectorField &u) const
+  {
+    const DsemSettings &settings = system_.settings();
+    system_.apply_displacement_constraints(t, u);
+    Report report;
+    std::vector<double> r;
+    report.residual = residual(t, u, r, report.force_scale);
+    report.history.push_back(report.residual);
+
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky;
+    bool analysed = false;
+    for (unsigned int it = 0; it < settings.max_newton_iterations; ++it)
+      {
+        if (report.residual <= settings.static_tolerance * report.force_scale || report.residual == 0.0)
+          return report;
+
+        // Free-free block of the tangent.
+        const Eigen::SparseMatrix<double> K = TangentStiffness::assemble(system_.stiffness(), u);
+        std::vector<Eigen::Triplet<double>> entries;
+        entries.reserve(K.nonZeros());
+        for (int col = 0; col < K.outerSize(); ++col)
+          for (Eigen::SparseMatrix<double>::InnerIterator e(K, col); e; ++e)
+            {
+              const long i = free_index_[e.row()], j = free_index_[e.col()];
+              if (i >= 0 && j >= 0)
+                entries.emplace_back(i, j, e.value());
+            }
+        Eigen::SparseMatrix<double> Kff(n_free_, n_free_);
+        Kff.setFromTriplets(entries.begin(), entries.end());
+        if (!analysed)
+          {
+            cholesky.analyzePattern(Kff);
+            analysed = true;
+          }
+        cholesky.factorize(Kff);
+        if (cholesky.info() != Eigen::Success)
+          {
+            // Tell a singular system (unrestrained body) from an indefinite one (unstable model).
+            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Kff);
+            std::ostringstream why;
+            why << "static Newton solve at load time " << t << ", iteration " << it + 1 << ": the tangent stiffness ";
+            if (ldlt.info() == Eigen::Success)
+              {
+                const Eigen::VectorXd D = ldlt.vectorD();
+                const double largest = D.cwiseAbs().maxCoeff();
+                long n_negative = 0, n_zero = 0;
+                for (long i = 0; i < D.size(); ++i)
+                  {
+                    if (std::abs(D[i]) <= 1e-12 * largest)
+                      ++n_zero;
+                    else if (D[i] < 0)
+                      ++n_negative;
+                  }
+                if (n_zero > 0)
+                  why << "is singular (" << n_zero << " zero pivots): the body is not restrained against rigid-body "
+                      << "motion or has a mechanism; add constraints";
+                else
+                  why << "is not positive definite (" << n_negative << " negative pivots): the model is unstable "
+                      << "(e.g. classic springs at nu > 1/4) or the load is beyond the limit load";
+              }
+            else
+              why << "is singular: the body is not restrained against rigid-body motion; add constraints";
+            throw RunFailure(why.str());
+          }
+        const Eigen::Map<const Eigen::VectorXd> rhs(r.data(), static_cast<long>(r.size()));
+        const Eigen::VectorXd du = cholesky.solve(rhs);
+
+        // Line search on the potential along du (Crisfield's secant form): with net force r(u) =
+        // -grad(potential), g(a) = du . r(u + a du) vanishes at the minimum along du. The full
+        // step is kept unless it overshoots clearly; the residual norm is no merit function here
+        // (it grows on the way to the solution of geometrically nonlinear problems).
+        const VectorField start = u;
+        auto move_to = [&](double step) {
+          u = start;
+          for (std::size_t dof = 0; dof < system_.n_dofs(); ++dof)
+            if (free_index_[dof] >= 0)
+              u.component(dof % 3)[dof / 3] += step * du[free_index_[dof]];
+        };
+        const double g0 = rhs.dot(du);
+        move_to(1.0);
+        if (settings.line_search && g0 > 0)
+          {
+            double step = 1.0, scale = 0;
+            std::vector<double> r_trial;
+            for (int trial = 0; trial < 5; ++trial)
+              {
+                residual(t, u, r_trial, scale);
+                const double g = Eigen::Map<const Eigen::VectorXd>(r_trial.data(), static_cast<long>(r_trial.size())).dot(du);
+                if (std::abs(g) <= 0.8 * g0)
+                  break;
+                // Secant estimate of the zero of g between 0 and the current step.
+                const double next = std::clamp(step * g0 / (g0 - g), 0.1 * step, 2.0 * step);
+                if (!std::isfinite(next) || next == step)
+                  break;
+                step = next;
+                move_to(step);
+              }
+          }
+        report.residual = residual(t, u, r, report.force_scale);
+        report.history.push_back(report.residual);
+        report.iterations = it + 1;
+        if (!std::isfinite(report.residual))
+          throw RunFailure("static Newton solve at load time " + std::to_string(t) + ": non-finite residual");
+      }
+    if (report.residual <= settings.static_tolerance * report.force_scale || report.residual == 0.0)
+      return report;
+    std::ostringstream why;
+    why << "static Newton solve at load time " << t << " did not converge in " << settings.max_newton_iterations
+        << " iterations: residual " << report.residual << " vs tolerance "
+        << settings.static_tolerance * report.force_scale << "; use more load steps or raise DSEM/Static solver/max iterations";
+    throw RunFailure(why.str());
+  }
+
+  std::array<double, 3> StaticNewtonSolver::reaction(double t, const VectorField &u,
+                                                     const std::vector<std::size_t> &spheres) const
+  {
+    const std::size_t n = system_.n_spheres();
+    VectorField f_int(n), f_ext(n);
+    system_.internal_force().compute(u, f_int);
+    system_.external_force(t, f_ext);
+    std::array<double, 3> r{{0, 0, 0}};
+    for (std::size_t s : spheres)
+      for (int d = 0; d < 3; ++d)
+        if (system_.is_constrained(3 * s + d))
+          r[d] -= f_int.component(d)[s] + f_ext.component(d)[s];
+    return r;
+  }
+} // namespace dsem

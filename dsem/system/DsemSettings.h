@@ -1,0 +1,49 @@
+// How the DSEM solves a scene's model: lattice resolution and convention, stiffness model,
+// boundary rule, damping and solver controls (scene subsection DSEM).
+#pragma once
+
+#include "dsem/bonds/BoundaryRule.h"
+#include "dsem/calibration/StiffnessModel.h"
+#include "dsem/lattice/GeometryConvention.h"
+
+#include <cstddef>
+
+namespace dsem
+{
+  enum class Damping
+  {
+    none,
+    rayleigh, // C = alpha M + beta K (dynamic problems)
+    cundall,  // local non-viscous: a <- a (1 - alpha sign(F v)) per component (static answers)
+    adaptive  // adaptive dynamic relaxation, c from a local stiffness estimate (static answers)
+  };
+
+  enum class StaticMethod
+  {
+    newton,            // Newton on the assembled sparse tangent
+    dynamic_relaxation // explicit steps with Cundall or adaptive damping until the residual is small
+  };
+
+  struct DsemSettings
+  {
+    GeometryConvention convention = GeometryConvention::centres;
+    double sphere_radius = 0.05;
+    unsigned int layers = 0; // > 0: the radius follows from this many layers through the z thickness
+    StiffnessModel stiffness_model = StiffnessModel::objective;
+    double closure_eta = 1.0;
+    BoundaryRule boundary_rule = BoundaryRule::cell;
+
+    Damping damping = Damping::none;
+    double rayleigh_alpha = 0.0, rayleigh_beta = 0.0;
+    double cundall_alpha = 0.5;
+    bool allow_unstable_time_step = false; // expert: run a fixed step above the bound anyway
+    double energy_growth_limit = 10.0;     // instability: positive energy > limit x energy put in
+
+    StaticMethod static_method = StaticMethod::newton;
+    double static_tolerance = 1e-10; // residual norm relative to the force scale
+    unsigned int max_newton_iterations = 50;
+    bool line_search = true;
+    Damping relaxation_damping = Damping::adaptive;
+    std::size_t max_relaxation_steps = 1000000;
+  };
+} // namespace dsem

@@ -1,0 +1,283 @@
+#include "dsem/system/DsemSimulation.h"
+
+#include "dsem/base/InputError.h"
+#include "dsem/base/RunFailure.h"
+#include "dsem/integrators/ExplicitIntegrator.h"
+#include "dsem/io/DsemOutput.h"
+#include "dsem/io/ProgressLine.h"
+#include "dsem/solvers/DynamicRelaxationSolver.h"
+#include "dsem/solvers/StaticNewtonSolver.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace dsem
+{
+  namespace
+  {
+    std::string format(const char *pattern, double a, double b = 0, double c = 0)
+    {
+      char text[256];
+      std::snprintf(text, sizeof text, pattern, a, b, c);
+      return text;
+    }
+
+    nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
+
+    const char *name_of(StiffnessModel m) { return m == StiffnessModel::classic ? "classic" : "objective"; }
+    const char *name_of(BoundaryRule r) { return r == BoundaryRule::uniform ? "uniform" : "cell"; }
+    const char *name_of(GeometryConvention c) { return c == GeometryConvention::centres ? "centres" : "filled"; }
+  } // namespace
+
+  DsemSimulation::DsemSimulation(const Model &model, const DsemSettings &settings,
+                                 const CubicLattice::BondPredicate &bond_filter)
+    : system_(std::make_unique<DsemSystem>(model, settings, bond_filter))
+  {
+    const Analysis &analysis = model.analysis;
+    const double bound = system_->time_step_bound();
+    const bool explicit_steps =
+      analysis.type == Analysis::Type::dynamic || settings.static_method == StaticMethod::dynamic_relaxation;
+    if (analysis.type == Analysis::Type::dynamic && analysis.time_step > 0)
+      {
+        if (analysis.time_step > bound && !settings.allow_unstable_time_step)
+          throw InputError("Analysis/time step", format("%.6g", analysis.time_step),
+                           format("(0, %.6g] s: the rigorous stability bound of this lattice (L/c_P = %.6g s); "
+                                  "0 chooses %.6g s automatically",
+                                  bound, system_->interior_critical_step(), analysis.time_step_safety * bound));
+        time_step_ = analysis.time_step;
+      }
+    else if (explicit_steps)
+      time_step_ = analysis.time_step_safety * bound;
+    if (analysis.type == Analysis::Type::dynamic && analysis.end_time / std::max(time_step_, 1e-300) > 1e10)
+      throw InputError("Analysis/end time", format("%.6g", analysis.end_time),
+                       format("at most 1e10 time steps of %.6g s", time_step_));
+    u_.resize(system_->n_spheres());
+  }
+
+  void DsemSimulation::describe(RunFolder &folder, nlohmann::json &summary) const
+  {
+    const DsemSystem &s = *system_;
+    const CubicLattice &lattice = s.lattice();
+    std::array<std::size_t, 5> classes{};
+    for (std::size_t i = 0; i < lattice.n_spheres(); ++i)
+      ++classes[static_cast<int>(lattice.sphere_class(i))];
+    const SpringConstants &k = s.stiffness().interior();
+    nlohmann::json d;
+    d["n_spheres"] = lattice.n_spheres();
+    d["n_bonds"] = lattice.n_bonds();
+    d["n_cells"] = lattice.n_cells();
+    d["grid"] = {lattice.n()[0], lattice.n()[1], lattice.n()[2]};
+    d["spacing"] = lattice.spacing();
+    d["radius"] = lattice.radius();
+    d["convention"] = name_of(lattice.convention());
+    d["stiffness_model"] = name_of(s.settings().stiffness_model);
+    d["boundary_rule"] = name_of(s.settings().boundary_rule);
+    d["class_counts"] = {{"interior", classes[0]}, {"surface", classes[1]}, {"edge", classes[2]},
+                         {"corner", classes[3]}, {"other", classes[4]}};
+    d["boundary_fraction"] = 1.0 - double(classes[0]) / lattice.n_spheres();
+    d["springs"] = {{"kn_edge", k.kn_edge}, {"ks_edge", k.ks_edge}, {"kn_diagonal", k.kn_diagonal},
+                    {"ks_diagonal", k.ks_diagonal}, {"volumetric_modulus", k.volumetric_modulus}};
+    d["total_mass"] = s.total_mass();
+    d["time_step_bound"] = s.time_step_bound();
+    d["interior_critical_step"] = s.interior_critical_step();
+    d["time_step"] = time_step_;
+    summary["dsem"] = d;
+    folder.message(format("DSEM lattice: %.0f spheres (%.0f x ", double(lattice.n_spheres()), lattice.n()[0]) +
+                   format("%.0f x %.0f), ", lattice.n()[1], lattice.n()[2]) +
+                   format("L = %.6g m, %.0f bonds, ", lattice.spacing(), double(lattice.n_bonds())) +
+                   format("%.1f%% boundary spheres", 100.0 * d["boundary_fraction"].get<double>()));
+    folder.message(std::string("DSEM model: ") + name_of(s.settings().stiffness_model) + " springs, " +
+                   name_of(s.settings().boundary_rule) + " boundary rule, " + name_of(lattice.convention()) +
+                   " convention");
+    if (time_step_ > 0)
+      folder.message(format("time step %.6g s = %.3g x rigorous bound ", time_step_, time_step_ / s.time_step_bound()) +
+                     format("%.6g s (interior L/c_P = %.6g s)", s.time_step_bound(), s.interior_critical_step()));
+  }
+
+  void DsemSimulation::run(RunFolder &folder, nlohmann::json &summary)
+  {
+    describe(folder, summary);
+    if (system_->model().analysis.type == Analysis::Type::dynamic)
+      run_dynamic(folder, summary);
+    else
+      run_static(folder, summary);
+    std::array<double, 3> max_u{{0, 0, 0}};
+    for (int d = 0; d < 3; ++d)
+      for (double v : u_.component(d))
+        max_u[d] = std::max(max_u[d], std::abs(v));
+    summary["max_abs_displacement"] = vector_json(max_u);
+  }
+
+  void DsemSimulation::run_dynamic(RunFolder &folder, nlohmann::json &summary)
+  {
+    const DsemSystem &s = *system_;
+    const Model &model = s.model();
+    const double end_time = model.analysis.end_time;
+    const std::size_t n_steps = static_cast<std::size_t>(std::ceil(end_time / time_step_ - 1e-9));
+    const double dt = end_time / n_steps;
+    DsemOutput output(folder, s);
+    ExplicitIntegrator integrator(s, dt, s.settings().damping);
+    integrator.initialize(0.0);
+    const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
+    const std::size_t history_every = std::max<std::size_t>(1, n_steps / model.output.n_history_outputs);
+    auto reactions = [&]() {
+      std::vector<std::array<double, 3>> r;
+      for (const auto &set : output.reactions())
+        r.push_back(integrator.reaction(set.spheres));
+      return r;
+    };
+    auto balance_text = [&]() {
+      const EnergyBalance &e = integrator.energies();
+      return format("E_kin %.3e  E_strain %.3e  W_ext %.3e  ", e.kinetic, e.strain, e.external_work) +
+             format("balance err %.2e", e.relative_balance_error());
+    };
+    folder.message(format("dynamic analysis: %.0f steps of %.6g s to t = %.6g s", double(n_steps), dt, end_time));
+    ProgressLine progress("dsem", end_time);
+    output.write_fields(0.0, integrator.displacement(), integrator.velocity(), integrator.internal_force());
+    output.write_history(0, 0.0, integrator.energies(), integrator.displacement(), reactions());
+    double max_balance_error = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (std::size_t step = 1; step <= n_steps; ++step)
+      {
+        integrator.step();
+        max_balance_error = std::max(max_balance_error, integrator.energies().relative_balance_error());
+        const bool last = step == n_steps;
+        if (step % history_every == 0 || last)
+          output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(), reactions());
+        if (step % field_every == 0 || last)
+          output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(),
+                              integrator.internal_force());
+        if (step % 64 == 0)
+          progress.update(step, integrator.time(), balance_text());
+      }
+    progress.finish(n_steps, integrator.time(), balance_text());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    u_ = integrator.displacement();
+    const EnergyBalance &e = integrator.energies();
+    summary["analysis"] = "dynamic";
+    summary["n_steps"] = n_steps;
+    summary["time_step_used"] = dt;
+    summary["energies"] = {{"kinetic", e.kinetic},
+                           {"strain", e.strain},
+                           {"external_work", e.external_work},
+                           {"dissipated", e.dissipated},
+                           {"peak_strain", e.peak_strain},
+                           {"balance_error_final", e.relative_balance_error()},
+                           {"balance_error_max", max_balance_error}};
+    summary["sphere_steps_per_second"] = seconds > 0 ? n_steps * double(s.n_spheres()) / seconds : 0.0;
+    nlohmann::json probes, reaction_json;
+    for (const auto &p : output.probes())
+      probes[p.name] = vector_json(output.mean_displacement(p, u_));
+    const auto r = reactions();
+    for (std::size_t i = 0; i < r.size(); ++i)
+      reaction_json[output.reactions()[i].name] = vector_json(r[i]);
+    summary["probes"] = probes;
+    summary["reactions"] = reaction_json;
+    folder.message("dynamic analysis done: " + balance_text() + format(", max balance error %.2e", max_balance_error));
+  }
+
+  void DsemSimulation::run_static(RunFolder &folder, nlohmann::json &summary)
+  {
+    const DsemSystem &s = *system_;
+    const Model &model = s.model();
+    const std::size_t n_steps = model.analysis.n_load_steps;
+    const bool newton = s.settings().static_method == StaticMethod::newton;
+    DsemOutput output(folder, s);
+    std::unique_ptr<StaticNewtonSolver> newton_solver;
+    std::unique_ptr<DynamicRelaxationSolver> relaxation;
+    if (newton)
+      newton_solver = std::make_unique<StaticNewtonSolver>(s);
+    else
+      relaxation = std::make_unique<DynamicRelaxationSolver>(s, time_step_);
+    const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
+
+    auto reactions_at = [&](double t) {
+      std::vector<std::array<double, 3>> r;
+      for (const auto &set : output.reactions())
+        r.push_back(newton ? newton_solver->reaction(t, u_, set.spheres) : relaxation->integrator().reaction(set.spheres));
+      return r;
+    };
+    // Static energy balance: strain energy against the work of loads and supports (trapezoid
+    // over load steps; exact for a linear response).
+    EnergyBalance energies;
+    VectorField f_applied_old(s.n_spheres()), u_old(s.n_spheres());
+    auto applied_force = [&](double t, VectorField &f) {
+      VectorField f_int(s.n_spheres());
+      s.external_force(t, f);
+      energies.strain = s.internal_force().compute(u_, f_int);
+      for (std::size_t dof = 0; dof < s.n_dofs(); ++dof)
+        if (s.is_constrained(dof))
+          f.component(dof % 3)[dof / 3] = -f_int.component(dof % 3)[dof / 3];
+    };
+    output.write_history(0, 0.0, energies, u_, reactions_at(0.0));
+    output.write_fields(0.0, u_, VectorField(s.n_spheres()), VectorField(s.n_spheres()));
+    folder.message(format("static analysis: %.0f load steps to t = %.6g (", double(n_steps), model.analysis.end_time) +
+                   (newton ? "Newton" : "dynamic relaxation") + ")");
+    ProgressLine progress("dsem", model.analysis.end_time);
+    nlohmann::json steps = nlohmann::json::array();
+    std::size_t total_iterations = 0;
+    for (std::size_t k = 1; k <= n_steps; ++k)
+      {
+        const double t = model.analysis.end_time * k / n_steps;
+        u_old = u_;
+        nlohmann::json step{{"load_time", t}};
+        if (newton)
+          {
+            const StaticNewtonSolver::Report report = newton_solver->solve(t, u_);
+            step["iterations"] = report.iterations;
+            step["residual"] = report.residual;
+            step["force_scale"] = report.force_scale;
+            total_iterations += report.iterations;
+          }
+        else
+          {
+            const DynamicRelaxationSolver::Report report = relaxation->solve(t);
+            u_ = relaxation->integrator().displacement();
+            step["relaxation_steps"] = report.steps;
+            step["residual"] = report.residual;
+            step["force_scale"] = report.force_scale;
+            total_iterations += report.steps;
+          }
+        VectorField f_applied(s.n_spheres());
+        applied_force(t, f_applied);
+        double work = 0;
+        for (int d = 0; d < 3; ++d)
+          for (std::size_t i = 0; i < s.n_spheres(); ++i)
+            work += 0.5 * (f_applied.component(d)[i] + f_applied_old.component(d)[i]) *
+                    (u_.component(d)[i] - u_old.component(d)[i]);
+        energies.external_work += work;
+        energies.energy_in += std::abs(work);
+        energies.peak_strain = std::max(energies.peak_strain, energies.strain);
+        f_applied_old = f_applied;
+        output.write_history(k, t, energies, u_, reactions_at(t));
+        if (k % field_every == 0 || k == n_steps)
+          {
+            VectorField f_int(s.n_spheres());
+            s.internal_force().compute(u_, f_int);
+            output.write_fields(t, u_, VectorField(s.n_spheres()), f_int);
+          }
+        steps.push_back(step);
+        progress.update(k, t, format("strain energy %.4e J", energies.strain));
+      }
+    progress.finish(n_steps, model.analysis.end_time, format("strain energy %.4e J", energies.strain));
+    summary["analysis"] = "static";
+    summary["static_method"] = newton ? "newton" : "dynamic relaxation";
+    summary["load_steps"] = steps;
+    summary[newton ? "newton_iterations" : "relaxation_steps"] = total_iterations;
+    summary["energies"] = {{"strain", energies.strain},
+                           {"external_work", energies.external_work},
+                           {"balance_error_final", energies.relative_balance_error()}};
+    nlohmann::json probes, reaction_json;
+    for (const auto &p : output.probes())
+      probes[p.name] = vector_json(output.mean_displacement(p, u_));
+    const auto r = reactions_at(model.analysis.end_time);
+    for (std::size_t i = 0; i < r.size(); ++i)
+      reaction_json[output.reactions()[i].name] = vector_json(r[i]);
+    summary["probes"] = probes;
+    summary["reactions"] = reaction_json;
+    folder.message(format("static analysis done: strain energy %.6e J, work %.6e J", energies.strain,
+                          energies.external_work));
+  }
+} // namespace dsem

@@ -1,0 +1,370 @@
+#include "dsem/system/DsemSystem.h"
+
+#include "dsem/base/InputError.h"
+#include "dsem/bonds/TangentStiffness.h"
+#include "dsem/calibration/StiffnessCalibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+
+namespace dsem
+{
+  namespace
+  {
+    std::string text(double v)
+    {
+      std::ostringstream s;
+      s.precision(10);
+      s << v;
+      return s.str();
+    }
+  } // namespace
+
+  DsemSystem::DsemSystem(const Model &model, const DsemSettings &settings, const CubicLattice::BondPredicate &bond_filter)
+    : model_(model), settings_(settings), bond_filter_(bond_filter)
+  {
+    build_lattice();
+    SpringConstants k;
+    try
+      {
+        k = StiffnessCalibration::interior(model_.material.young_modulus, model_.material.poisson_ratio,
+                                           lattice_->spacing(), settings_.stiffness_model, settings_.closure_eta);
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw InputError("DSEM/closure eta", text(settings_.closure_eta), e.what());
+      }
+    stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, k, settings_.stiffness_model, settings_.boundary_rule);
+    force_ = std::make_unique<InternalForce>(*stiffness_);
+    build_masses();
+    build_constraints();
+    build_loads();
+  }
+
+  void DsemSystem::build_lattice()
+  {
+    const Geometry &g = model_.geometry;
+    const bool centres = settings_.convention == GeometryConvention::centres;
+    double L = 2 * settings_.sphere_radius;
+    if (settings_.layers > 0)
+      {
+        if (centres && settings_.layers < 2)
+          throw InputError("DSEM/layers", std::to_string(settings_.layers),
+                           "at least 2 (fewer than 2 spheres across the thickness)");
+        L = centres ? g.size[2] / (settings_.layers - 1) : g.size[2] / settings_.layers;
+      }
+    if (!(L > 0) || !std::isfinite(L))
+      throw InputError("DSEM/sphere radius", text(settings_.sphere_radius), "(0, inf)");
+    CubicLattice::Index3 n;
+    const char *axis = "xyz";
+    for (int d = 0; d < 3; ++d)
+      {
+        const double cells = g.size[d] / L;
+        const long count = std::lround(cells) + (centres ? 1 : 0);
+        const std::string parameter = settings_.layers > 0 ? "DSEM/layers" : "DSEM/sphere radius";
+        const std::string value = settings_.layers > 0 ? std::to_string(settings_.layers) : text(settings_.sphere_radius);
+        if (count < 2)
+          throw InputError(parameter, value,
+                           std::string("a resolution with at least 2 spheres across ") + axis[d] + " (the body is " +
+                             text(g.size[d]) + " wide, the diameter " + text(L) + ")");
+        if (std::abs(cells - std::lround(cells)) > 1e-6 * std::max(1.0, cells))
+          throw InputError(parameter, value,
+                           std::string("a sphere diameter that divides the body: size ") + axis[d] + " / 2r = " +
+                             text(cells) + " is not a whole number");
+        if (count > std::numeric_limits<int>::max() / 4)
+          throw InputError(parameter, value, "a resolution with fewer than 5e8 spheres per direction");
+        n[d] = static_cast<int>(count);
+      }
+    const double shift = centres ? 0.0 : 0.5 * L;
+    lattice_ = std::make_unique<CubicLattice>(
+      n, L, CubicLattice::Point{{g.origin[0] + shift, g.origin[1] + shift, g.origin[2] + shift}}, settings_.convention);
+    lattice_->create_bonds(bond_filter_);
+  }
+
+  void DsemSystem::build_masses()
+  {
+    const std::size_t n = n_spheres();
+    const double L = lattice_->spacing();
+    const double cube = L * L * L;
+    mass_.resize(n);
+    volume_.resize(n);
+    for (std::size_t s = 0; s < n; ++s)
+      {
+        // Owned volume: 1/8 of every basic cube around the sphere (centres), a full cube (filled).
+        volume_[s] = settings_.convention == GeometryConvention::centres
+                       ? cube * lattice_->n_geometric_cells_around(s) / 8.0
+                       : cube;
+        mass_[s] = model_.material.density * volume_[s];
+      }
+  }
+
+  double DsemSystem::total_mass() const
+  {
+    double m = 0;
+    for (double v : mass_)
+      m += v;
+    return m;
+  }
+
+  std::vector<std::size_t> DsemSystem::select(const Region &region, const std::string &parameter) const
+  {
+    const CubicLattice &lat = *lattice_;
+    const std::size_t n = lat.n_spheres();
+    std::vector<std::size_t> spheres;
+    switch (region.kind)
+      {
+      case Region::Kind::all:
+        spheres.resize(n);
+        for (std::size_t s = 0; s < n; ++s)
+          spheres[s] = s;
+        break;
+      case Region::Kind::face:
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            const int g = lat.grid_index(s)[region.axis];
+            if (g == (region.side ? lat.n()[region.axis] - 1 : 0))
+              spheres.push_back(s);
+          }
+        break;
+      case Region::Kind::box:
+        for (std::size_t s = 0; s < n; ++s)
+          if (region.box_contains(lat.reference_position(s), 1e-6 * lat.spacing()))
+            spheres.push_back(s);
+        break;
+      case Region::Kind::point:
+        {
+          std::size_t best = 0;
+          double best_distance = std::numeric_limits<double>::infinity();
+          for (std::size_t s = 0; s < n; ++s)
+            {
+              const auto x = lat.reference_position(s);
+              const double d2 = (x[0] - region.lower[0]) * (x[0] - region.lower[0]) +
+                                (x[1] - region.lower[1]) * (x[1] - region.lower[1]) +
+                                (x[2] - region.lower[2]) * (x[2] - region.lower[2]);
+              if (d2 < best_distance)
+                best_distance = d2, best = s;
+            }
+          spheres.push_back(best);
+          break;
+        }
+      }
+    if (spheres.empty())
+      throw InputError(parameter, region.text, "a region that contains at least one sphere");
+    return spheres;
+  }
+
+  void DsemSystem::build_constraints()
+  {
+    constrained_.assign(n_dofs(), 0);
+    std::vector<long> slot(n_dofs(), -1);
+    const std::string parameter = "Boundary conditions/constraints";
+    for (const Constraint &c : model_.constraints)
+      {
+        if (c.type == Constraint::Type::velocity && model_.analysis.type != Analysis::Type::dynamic)
+          throw InputError(parameter, c.region.text + " : velocity ...", "velocity constraints only with Analysis/type = dynamic");
+        for (std::size_t s : select(c.region, parameter))
+          for (int d = 0; d < 3; ++d)
+            {
+              if (!c.components[d])
+                continue;
+              const std::size_t dof = 3 * s + d;
+              const DofConstraint entry{dof, c.type, c.type == Constraint::Type::fixed ? nullptr : &c.value[d]};
+              // A later constraint on the same component replaces an earlier one.
+              if (slot[dof] >= 0)
+                constraints_[slot[dof]] = entry;
+              else
+                {
+                  slot[dof] = static_cast<long>(constraints_.size());
+                  constraints_.push_back(entry);
+                }
+              constrained_[dof] = 1;
+            }
+      }
+  }
+
+  bool DsemSystem::has_velocity_constraints() const
+  {
+    return std::any_of(constraints_.begin(), constraints_.end(),
+                       [](const DofConstraint &c) { return c.type == Constraint::Type::velocity; });
+  }
+
+  void DsemSystem::build_loads()
+  {
+    const CubicLattice &lat = *lattice_;
+    const double L = lat.spacing();
+    const bool centres = settings_.convention == GeometryConvention::centres;
+    for (const PressureLoad &p : model_.loads.pressures)
+      {
+        PressureSet set;
+        set.spheres = select(p.face, "Loads/pressure");
+        set.axis = p.face.axis;
+        set.outward = p.face.side ? 1.0 : -1.0;
+        set.value = &p.value;
+        // Tributary area of each face sphere: L^2, halved per in-face direction at the face's
+        // border in the centres convention (the face spans (n-1) L there).
+        for (std::size_t s : set.spheres)
+          {
+            const auto g = lat.grid_index(s);
+            double area = L * L;
+            if (centres)
+              for (int d = 0; d < 3; ++d)
+                if (d != set.axis && (g[d] == 0 || g[d] == lat.n()[d] - 1))
+                  area *= 0.5;
+            set.area.push_back(area);
+          }
+        pressures_.push_back(std::move(set));
+      }
+    for (const RegionForce &f : model_.loads.forces)
+      forces_.push_back({select(f.region, "Loads/forces"), &f.value});
+  }
+
+  void DsemSystem::external_force(double t, VectorField &f) const
+  {
+    f.fill(0.0);
+    for (const PressureSet &p : pressures_)
+      {
+        const double value = (*p.value)(t);
+        std::vector<double> &component = f.component(p.axis);
+        for (std::size_t i = 0; i < p.spheres.size(); ++i)
+          component[p.spheres[i]] -= p.outward * value * p.area[i]; // pressure pushes inwards
+      }
+    for (const ForceSet &set : forces_)
+      {
+        const double share = 1.0 / set.spheres.size();
+        for (int d = 0; d < 3; ++d)
+          {
+            const double value = (*set.value)[d](t) * share;
+            std::vector<double> &component = f.component(d);
+            for (std::size_t s : set.spheres)
+              component[s] += value;
+          }
+      }
+    const auto &b = model_.loads.body_force;
+    if (b[0] != 0 || b[1] != 0 || b[2] != 0)
+      {
+        const double factor = model_.loads.body_force_factor(t);
+        for (std::size_t s = 0; s < n_spheres(); ++s)
+          {
+            f.x[s] += factor * b[0] * volume_[s];
+            f.y[s] += factor * b[1] * volume_[s];
+            f.z[s] += factor * b[2] * volume_[s];
+          }
+      }
+  }
+
+  void DsemSystem::apply_displacement_constraints(double t, VectorField &u) const
+  {
+    for (const DofConstraint &c : constraints_)
+      {
+        if (c.type == Constraint::Type::velocity)
+          continue;
+        u.component(c.dof % 3)[c.dof / 3] = c.value ? (*c.value)(t) : 0.0;
+      }
+  }
+
+  double DsemSystem::omega_max_bound() const
+  {
+    // Gershgorin on M^-1 K at the reference configuration: omega^2 <= max over dofs of
+    // sum_j |K_ij| / m_i, accumulated term by term (|a + b| <= |a| + |b| keeps it rigorous)
+    // without assembling K. Cells with the same code share one reference matrix.
+    const CubicLattice &lat = *lattice_;
+    const LatticeStiffness &k = *stiffness_;
+    const std::size_t n = lat.n_spheres();
+    std::vector<double> row(3 * n, 0.0);
+    const double zero[3] = {0, 0, 0};
+    for (std::size_t s = 0; s < n; ++s)
+      for (int d = 0; d < CubicLattice::n_directions; ++d)
+        if (lat.has_bond(s, d))
+          {
+            double K[3][3];
+            TangentStiffness::bond_block(k, s, d, zero, K);
+            const std::size_t j = s + lat.offset(d);
+            for (int a = 0; a < 3; ++a)
+              {
+                const double sum = 2 * (std::abs(K[a][0]) + std::abs(K[a][1]) + std::abs(K[a][2]));
+                row[3 * s + a] += sum;
+                row[3 * j + a] += sum;
+              }
+          }
+    if (k.model() == StiffnessModel::objective)
+      {
+        std::vector<std::array<double, 24>> code_rows(k.volumetric_table().size());
+        std::vector<bool> known(code_rows.size(), false);
+        const double uc[8][3] = {};
+        for (std::size_t c = 0; c < n; ++c)
+          {
+            const std::uint8_t code = k.cell_codes()[c];
+            if (!code)
+              continue;
+            if (!known[code])
+              {
+                double Kc[24][24];
+                TangentStiffness::cell_matrix(k, c, uc, Kc);
+                for (int A = 0; A < 24; ++A)
+                  {
+                    double sum = 0;
+                    for (int B = 0; B < 24; ++B)
+                      sum += std::abs(Kc[A][B]);
+                    code_rows[code][A] = sum;
+                  }
+                known[code] = true;
+              }
+            const auto corners = lat.cell_spheres(c);
+            for (int A = 0; A < 24; ++A)
+              row[3 * corners[A / 3] + A % 3] += code_rows[code][A];
+          }
+      }
+    double omega2 = 0;
+    for (std::size_t dof = 0; dof < 3 * n; ++dof)
+      omega2 = std::max(omega2, row[dof] / mass_[dof / 3]);
+    return std::sqrt(omega2);
+  }
+
+  double DsemSystem::time_step_bound() const
+  {
+    const double omega = omega_max_bound();
+    double dt = 2.0 / omega;
+    if (settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0)
+      {
+        const double xi = 0.5 * settings_.rayleigh_beta * omega;
+        dt *= std::sqrt(1 + xi * xi) - xi;
+      }
+    return dt;
+  }
+
+  double DsemSystem::interior_critical_step() const
+  {
+    const Material &m = model_.material;
+    return lattice_->spacing() / std::sqrt(m.p_wave_modulus() / m.density);
+  }
+
+  double DsemSystem::omega_max_power_iteration(unsigned int n_iterations) const
+  {
+    const Eigen::SparseMatrix<double> K = TangentStiffness::assemble(*stiffness_, VectorField(n_spheres()));
+    const std::size_t n = n_dofs();
+    Eigen::VectorXd inv_sqrt_m(n), x(n);
+    std::mt19937 random(12345);
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        inv_sqrt_m[i] = 1.0 / std::sqrt(mass_[i / 3]);
+        x[i] = is_constrained(i) ? 0.0 : uniform(random);
+      }
+    // Power iteration on the symmetric M^-1/2 K M^-1/2 restricted to free dofs.
+    double lambda = 0;
+    for (unsigned int it = 0; it < n_iterations; ++it)
+      {
+        x.normalize();
+        Eigen::VectorXd y = inv_sqrt_m.cwiseProduct(K * inv_sqrt_m.cwiseProduct(x));
+        for (std::size_t i = 0; i < n; ++i)
+          if (is_constrained(i))
+            y[i] = 0.0;
+        lambda = x.dot(y);
+        x = y;
+      }
+    return std::sqrt(std::max(lambda, 0.0));
+  }
+} // namespace dsem

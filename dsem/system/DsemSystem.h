@@ -1,0 +1,102 @@
+// A scene's model discretised by the DSEM: the lattice, its stiffness and internal-force
+// kernel, masses, the constrained degrees of freedom and the external loads, plus the stable
+// time-step bound. Everything the integrators and the static solver need; built once, before
+// any output, so that bad input is reported (dsem::InputError) before a run folder exists.
+#pragma once
+
+#include "dsem/base/VectorField.h"
+#include "dsem/bonds/InternalForce.h"
+#include "dsem/bonds/LatticeStiffness.h"
+#include "dsem/lattice/CubicLattice.h"
+#include "dsem/model/Model.h"
+#include "dsem/system/DsemSettings.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dsem
+{
+  class DsemSystem
+  {
+  public:
+    struct DofConstraint
+    {
+      std::size_t dof; // 3 s + component
+      Constraint::Type type;
+      const TimeFunction *value; // fixed: nullptr
+    };
+
+    // bond_filter: optional predicate on sphere pairs (cracks); throws dsem::InputError.
+    DsemSystem(const Model &model, const DsemSettings &settings, const CubicLattice::BondPredicate &bond_filter = {});
+    DsemSystem(const DsemSystem &) = delete; // constraints point into model_
+    DsemSystem &operator=(const DsemSystem &) = delete;
+
+    const Model &model() const { return model_; }
+    const DsemSettings &settings() const { return settings_; }
+    const CubicLattice &lattice() const { return *lattice_; }
+    CubicLattice &lattice() { return *lattice_; }
+    const LatticeStiffness &stiffness() const { return *stiffness_; }
+    LatticeStiffness &stiffness() { return *stiffness_; }
+    const InternalForce &internal_force() const { return *force_; }
+    std::size_t n_spheres() const { return lattice_->n_spheres(); }
+    std::size_t n_dofs() const { return 3 * n_spheres(); }
+
+    const std::vector<double> &mass() const { return mass_; }
+    const std::vector<double> &volume() const { return volume_; }
+    double total_mass() const;
+
+    // Spheres of a region (never empty: an empty region is an InputError naming `parameter`).
+    std::vector<std::size_t> select(const Region &region, const std::string &parameter) const;
+
+    const std::vector<DofConstraint> &constraints() const { return constraints_; }
+    bool is_constrained(std::size_t dof) const { return constrained_[dof] != 0; }
+    bool has_velocity_constraints() const;
+
+    // External force at time t (pressures, region forces, body force), overwriting f.
+    void external_force(double t, VectorField &f) const;
+    // Sets the prescribed displacement components of u at time t (fixed and displacement types).
+    void apply_displacement_constraints(double t, VectorField &u) const;
+
+    // Rigorous bound on the highest angular frequency (Gershgorin on M^-1 K at the reference).
+    double omega_max_bound() const;
+    // Stable central-difference step from the bound, reduced for Rayleigh stiffness damping.
+    double time_step_bound() const;
+    // Interior lattice critical step L / c_P with c_P^2 = (lambda + 2 mu) / rho.
+    double interior_critical_step() const;
+    // Estimate of omega_max by power iteration on M^-1 K (reference tangent, free dofs).
+    double omega_max_power_iteration(unsigned int n_iterations = 200) const;
+
+  private:
+    void build_lattice();
+    void build_masses();
+    void build_constraints();
+    void build_loads();
+
+    struct PressureSet
+    {
+      std::vector<std::size_t> spheres;
+      std::vector<double> area;
+      int axis;
+      double outward; // +1 or -1
+      const TimeFunction *value;
+    };
+    struct ForceSet
+    {
+      std::vector<std::size_t> spheres;
+      const std::array<TimeFunction, 3> *value;
+    };
+
+    Model model_;
+    DsemSettings settings_;
+    CubicLattice::BondPredicate bond_filter_;
+    std::unique_ptr<CubicLattice> lattice_;
+    std::unique_ptr<LatticeStiffness> stiffness_;
+    std::unique_ptr<InternalForce> force_;
+    std::vector<double> mass_, volume_;
+    std::vector<DofConstraint> constraints_;
+    std::vector<std::uint8_t> constrained_;
+    std::vector<PressureSet> pressures_;
+    std::vector<ForceSet> forces_;
+  };
+} // namespace dsem

@@ -1,0 +1,171 @@
+// The force kernel against its own energy and tangent, the calibration against the elastic
+// constants, and objectivity under large rigid rotations.
+#include "DsemTestSupport.h"
+#include "dsem/bonds/InternalForce.h"
+#include "dsem/bonds/LatticeStiffness.h"
+#include "dsem/bonds/TangentStiffness.h"
+#include "dsem/calibration/StiffnessCalibration.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCore>
+
+#include <random>
+
+using namespace dsem;
+
+namespace
+{
+  struct Fixture
+  {
+    CubicLattice lattice;
+    LatticeStiffness stiffness;
+    Fixture(std::array<int, 3> n, StiffnessModel model, BoundaryRule rule, double nu, double L = 1e-3)
+      : lattice(n, L, {{0, 0, 0}}, GeometryConvention::centres)
+      , stiffness((lattice.create_bonds(), lattice), StiffnessCalibration::interior(200e9, nu, L, model), model, rule)
+    {}
+  };
+
+  VectorField random_field(std::size_t n, double amplitude, unsigned seed)
+  {
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> u(-amplitude, amplitude);
+    VectorField f(n);
+    for (int d = 0; d < 3; ++d)
+      for (double &v : f.component(d))
+        v = u(random);
+    return f;
+  }
+} // namespace
+
+TEST(StiffnessCalibration, ReproducesIsotropicConstants)
+{
+  for (StiffnessModel model : {StiffnessModel::classic, StiffnessModel::objective})
+    for (double nu : {0.0, 0.1, 0.2, 0.25, 0.3, 0.45, 0.49})
+      {
+        if (model == StiffnessModel::classic && nu > 0.3)
+          continue;
+        const double E = 70e9, L = 2e-3;
+        const SpringConstants k = StiffnessCalibration::interior(E, nu, L, model);
+        const auto c = StiffnessCalibration::cubic_constants(k, L);
+        const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+        EXPECT_NEAR(c[0], lambda + 2 * mu, 1e-12 * E) << nu;
+        EXPECT_NEAR(c[1], lambda, 1e-12 * E) << nu;
+        EXPECT_NEAR(c[2], mu, 1e-12 * E) << nu;
+        if (model == StiffnessModel::objective)
+          {
+            EXPECT_GE(k.ks_edge, 0.0);
+            EXPECT_GE(k.ks_diagonal, 0.0);
+            EXPECT_GE(k.volumetric_modulus, 0.0);
+          }
+      }
+  // DESIGN 4.1 closed form with eta = 1.
+  const double E = 1.0, nu = 0.2, L = 1.0;
+  const SpringConstants k = StiffnessCalibration::interior(E, nu, L, StiffnessModel::classic);
+  EXPECT_NEAR(k.kn_edge, E * L / (5 * (1 - 2 * nu)), 1e-15);
+  EXPECT_NEAR(k.ks_edge, E * L * (1 - 4 * nu) / (5 * (1 + nu) * (1 - 2 * nu)), 1e-15);
+  EXPECT_THROW(StiffnessCalibration::interior(E, 0.2, L, StiffnessModel::objective, 3.0), std::invalid_argument);
+}
+
+TEST(InternalForce, ForcesAreMinusTheEnergyGradient)
+{
+  for (double nu : {0.2, 0.3}) // tangential cell terms at 0.2, volumetric at 0.3
+    for (StiffnessModel model : {StiffnessModel::objective, StiffnessModel::classic})
+      {
+        Fixture fx({{4, 3, 3}}, model, BoundaryRule::uniform, nu);
+        const std::size_t n = fx.lattice.n_spheres();
+        const VectorField u = random_field(n, 1e-5, 7); // 1% strain scale: nonlinear regime
+        VectorField f(n), scratch(n);
+        const InternalForce force(fx.stiffness);
+        force.compute(u, f);
+        const double h = 1e-10;
+        double worst = 0, scale = 0;
+        for (std::size_t s = 0; s < n; ++s)
+          for (int d = 0; d < 3; ++d)
+            {
+              VectorField up = u, um = u;
+              up.component(d)[s] += h;
+              um.component(d)[s] -= h;
+              const double derivative = (force.compute(up, scratch) - force.compute(um, scratch)) / (2 * h);
+              worst = std::max(worst, std::abs(derivative + f.component(d)[s]));
+              scale = std::max(scale, std::abs(f.component(d)[s]));
+            }
+        EXPECT_LT(worst, 1e-6 * scale) << "nu " << nu;
+      }
+}
+
+TEST(TangentStiffness, MatchesFiniteDifferencesOfTheForces)
+{
+  for (double nu : {0.2, 0.3})
+    for (StiffnessModel model : {StiffnessModel::objective, StiffnessModel::classic})
+      {
+        Fixture fx({{3, 3, 4}}, model, BoundaryRule::cell, nu);
+        const std::size_t n = fx.lattice.n_spheres();
+        const VectorField u = random_field(n, 2e-5, 11);
+        const Eigen::SparseMatrix<double> K = TangentStiffness::assemble(fx.stiffness, u);
+        const Eigen::MatrixXd Kd(K);
+        EXPECT_LT((Kd - Kd.transpose()).norm(), 1e-10 * Kd.norm());
+        const InternalForce force(fx.stiffness);
+        const double h = 1e-9;
+        double worst = 0;
+        VectorField fp(n), fm(n);
+        for (std::size_t s = 0; s < n; ++s)
+          for (int d = 0; d < 3; ++d)
+            {
+              VectorField up = u, um = u;
+              up.component(d)[s] += h;
+              um.component(d)[s] -= h;
+              force.compute(up, fp);
+              force.compute(um, fm);
+              for (std::size_t q = 0; q < n; ++q)
+                for (int e = 0; e < 3; ++e)
+                  {
+                    const double fd = -(fp.component(e)[q] - fm.component(e)[q]) / (2 * h);
+                    worst = std::max(worst, std::abs(fd - Kd(3 * q + e, 3 * s + d)));
+                  }
+            }
+        EXPECT_LT(worst, 1e-6 * Kd.cwiseAbs().maxCoeff()) << "nu " << nu;
+      }
+}
+
+TEST(Objectivity, ObjectiveModelIgnoresLargeRigidRotations)
+{
+  for (double nu : {0.0, 0.2, 0.3, 0.49})
+    for (double degrees : {30.0, 90.0})
+      {
+        Fixture fx({{6, 5, 4}}, StiffnessModel::objective, BoundaryRule::cell, nu);
+        const auto R = dsem_test::rotation({{1, 2, 3}}, degrees * M_PI / 180);
+        dsem_test::Matrix3 G = R;
+        for (int i = 0; i < 3; ++i)
+          G[i][i] -= 1.0;
+        const VectorField u = dsem_test::affine_displacement(fx.lattice, G);
+        VectorField f(fx.lattice.n_spheres());
+        const double W = InternalForce(fx.stiffness).compute(u, f);
+        double f_max = 0;
+        for (std::size_t s = 0; s < f.size(); ++s)
+          f_max = std::max({f_max, std::abs(f.x[s]), std::abs(f.y[s]), std::abs(f.z[s])});
+        const double kn_L = fx.stiffness.interior().kn_edge * fx.lattice.spacing();
+        EXPECT_LT(f_max, 1e-10 * kn_L) << "nu " << nu << ", " << degrees << " degrees";
+        EXPECT_LT(W, 1e-20 * kn_L * fx.lattice.spacing());
+      }
+}
+
+TEST(Objectivity, ClassicModelResistsRigidRotations)
+{
+  // Documents why the classic springs are not used for large deformation: a rigid rotation of
+  // 30 degrees produces forces of the order of kn L.
+  Fixture fx({{6, 5, 4}}, StiffnessModel::classic, BoundaryRule::cell, 0.2);
+  const auto R = dsem_test::rotation({{1, 2, 3}}, 30 * M_PI / 180);
+  dsem_test::Matrix3 G = R;
+  for (int i = 0; i < 3; ++i)
+    G[i][i] -= 1.0;
+  const VectorField u = dsem_test::affine_displacement(fx.lattice, G);
+  VectorField f(fx.lattice.n_spheres());
+  InternalForce(fx.stiffness).compute(u, f);
+  double f_max = 0;
+  for (std::size_t s = 0; s < f.size(); ++s)
+    f_max = std::max({f_max, std::abs(f.x[s]), std::abs(f.y[s]), std::abs(f.z[s])});
+  const double kn_L = fx.stiffness.interior().kn_edge * fx.lattice.spacing();
+  std::printf("classic springs under a 30 degree rigid rotation: max force %.3g kn L\n", f_max / kn_L);
+  EXPECT_GT(f_max, 0.05 * kn_L);
+}

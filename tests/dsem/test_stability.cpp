@@ -1,0 +1,60 @@
+// Model stability: the assembled stiffness of a thin clamped strip (3 layers) has no negative
+// eigenvalue with the objective model for 0 <= nu < 1/2; the classic springs at nu = 0.3 do.
+#include "DsemTestSupport.h"
+#include "dsem/bonds/TangentStiffness.h"
+#include "dsem/system/DsemSystem.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cstdio>
+
+using namespace dsem;
+
+namespace
+{
+  // Eigenvalues of the stiffness of a strip 16 x 4 x 3 spheres clamped at x-, free dofs only,
+  // scaled by the largest.
+  Eigen::VectorXd strip_eigenvalues(StiffnessModel model, double nu)
+  {
+    const double L = 1e-3;
+    Model m = dsem_test::box_model({{16, 4, 3}}, L, 200e9, nu);
+    Constraint clamp;
+    clamp.region = Region::parse("x-");
+    clamp.components = {{true, true, true}};
+    m.constraints.push_back(clamp);
+    DsemSystem system(m, dsem_test::settings(model, BoundaryRule::cell, L));
+    const Eigen::MatrixXd K(TangentStiffness::assemble(system.stiffness(), VectorField(system.n_spheres())));
+    std::vector<long> free;
+    for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
+      if (!system.is_constrained(dof))
+        free.push_back(static_cast<long>(dof));
+    Eigen::MatrixXd Kff(free.size(), free.size());
+    for (std::size_t i = 0; i < free.size(); ++i)
+      for (std::size_t j = 0; j < free.size(); ++j)
+        Kff(i, j) = K(free[i], free[j]);
+    const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Kff, Eigen::EigenvaluesOnly).eigenvalues();
+    return lambda / lambda.cwiseAbs().maxCoeff();
+  }
+} // namespace
+
+TEST(ModelStability, ObjectiveStripHasNoNegativeStiffness)
+{
+  for (double nu : {0.0, 0.2, 0.3, 0.45, 0.49})
+    {
+      const Eigen::VectorXd lambda = strip_eigenvalues(StiffnessModel::objective, nu);
+      std::printf("objective nu = %.2f: smallest eigenvalue / largest = %.3e\n", nu, lambda.minCoeff());
+      EXPECT_GT(lambda.minCoeff(), 0.0) << nu;
+    }
+}
+
+TEST(ModelStability, ClassicStripAtNu03HasNegativeStiffness)
+{
+  const Eigen::VectorXd lambda = strip_eigenvalues(StiffnessModel::classic, 0.3);
+  const long n_negative = (lambda.array() < 0).count();
+  std::printf("classic nu = 0.30: %ld negative eigenvalues, smallest / largest = %.3e\n", n_negative, lambda.minCoeff());
+  EXPECT_GT(n_negative, 0);
+  // At nu = 0.2 the classic strip is stable (its tangential springs are positive).
+  EXPECT_GT(strip_eigenvalues(StiffnessModel::classic, 0.2).minCoeff(), 0.0);
+}

@@ -1,0 +1,137 @@
+// DSEM scenes through the dsemfem program: complete run folders, elastic constants from the
+// block scene, bad DSEM input (exit 2, nothing written), and a run above the critical time step
+// stopped with a diagnosis (exit 3, no summary).
+#include "CommandRunner.h"
+#include "apps/scene/DsemSection.h"
+#include "apps/scene/Scene.h"
+#include "dsem/system/DsemSystem.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using dsemfem_test::run_dsemfem;
+using dsemfem_test::scene_path;
+
+namespace
+{
+  fs::path fresh(const std::string &name)
+  {
+    const fs::path p = fs::temp_directory_path() / ("dsemfem_runs_" + name);
+    fs::remove_all(p);
+    return p;
+  }
+
+  nlohmann::json read_json(const fs::path &p)
+  {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+  }
+
+  std::size_t count_lines(const fs::path &p)
+  {
+    std::ifstream in(p);
+    std::size_t n = 0;
+    std::string line;
+    while (std::getline(in, line))
+      ++n;
+    return n;
+  }
+} // namespace
+
+TEST(DsemRuns, BlockTensionGivesInputElasticConstants)
+{
+  const fs::path out = fresh("block");
+  const auto r = run_dsemfem("run " + scene_path("block_tension.prm") + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char *file : {"summary.json", "log.txt", "scene.prm", "history.csv", "fields.xdmf", "fields.h5"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  const nlohmann::json s = read_json(out / "summary.json");
+  EXPECT_TRUE(s.at("completed").get<bool>());
+  const double ux = s["probes"]["end"][0], uy = s["probes"]["side"][1], F = s["reactions"]["pull"][0];
+  const double Lx = 0.06, Ly = 0.03, Lz = 0.03;
+  EXPECT_NEAR(F / (Ly * Lz) / (ux / Lx) / 200e9, 1.0, 0.01);
+  // uy of the y+ face against y = 0 (the pinned line sits at y = 0).
+  EXPECT_NEAR(-(uy / Ly) / (ux / Lx), 0.3, 0.003);
+  EXPECT_EQ(count_lines(out / "history.csv"), 1u + 1u + 2u); // header, t = 0, two load steps
+  // The resolved scene reads back as a scene.
+  dsemfem::Scene again;
+  EXPECT_NO_THROW(again.read((out / "scene.prm").string()));
+  // A completed folder is not overwritten without --force.
+  const auto second = run_dsemfem("run " + scene_path("block_tension.prm") + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_NE(second.output.find("--force"), std::string::npos);
+  EXPECT_EQ(run_dsemfem("run " + scene_path("block_tension.prm") + " --out " + out.string() + " --quiet --force").exit_code, 0);
+}
+
+TEST(DsemRuns, EveryDynamicSceneRunsStablyWithTheAutomaticStep)
+{
+  for (const char *scene : {"cantilever_vibration.prm"})
+    {
+      const fs::path out = fresh(scene);
+      const auto r = run_dsemfem("run " + scene_path(scene) + " --out " + out.string() + " --quiet");
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      const nlohmann::json s = read_json(out / "summary.json");
+      EXPECT_LT(s["energies"]["balance_error_max"].get<double>(), 1e-6) << scene;
+      EXPECT_LE(s["dsem"]["time_step"].get<double>(), s["dsem"]["time_step_bound"].get<double>());
+    }
+}
+
+TEST(DsemRuns, BadDsemInputExitsWith2NamingTheParameter)
+{
+  const fs::path out = fresh("bad");
+  const std::string block = scene_path("block_tension.prm");
+  const std::string vibration = scene_path("cantilever_vibration.prm");
+  struct Case
+  {
+    std::string scene, override_, parameter;
+  };
+  const std::vector<Case> cases{
+    {block, "Material/Young modulus = 0", "Material/Young modulus"},
+    {block, "Material/Young modulus = -2e11", "Material/Young modulus"},
+    {block, "Material/Poisson ratio = 0.5", "Material/Poisson ratio"},
+    {block, "Material/Poisson ratio = -1", "Material/Poisson ratio"},
+    {block, "DSEM/sphere radius = 0", "DSEM/sphere radius"},
+    {block, "DSEM/sphere radius = -0.001", "DSEM/sphere radius"},
+    {block, "DSEM/sphere radius = 0.015\" --set \"DSEM/convention = filled", "at least 2 spheres across"},
+    {block, "DSEM/sphere radius = 0.0024", "DSEM/sphere radius"},   // 2r does not divide the body
+    {vibration, "DSEM/layers = 1", "DSEM/layers"},
+    {vibration, "Analysis/time step = 1e-6", "Analysis/time step"}, // above the stability bound
+  };
+  for (const Case &c : cases)
+    {
+      fs::remove_all(out);
+      const auto r = run_dsemfem("run " + c.scene + " --out " + out.string() + " --set \"" + c.override_ + "\"");
+      EXPECT_EQ(r.exit_code, 2) << c.override_ << "\n" << r.output;
+      EXPECT_NE(r.output.find(c.parameter), std::string::npos) << c.override_ << "\n" << r.output;
+      EXPECT_NE(r.output.find("allowed"), std::string::npos) << r.output;
+      EXPECT_FALSE(fs::exists(out)) << c.override_;
+    }
+}
+
+TEST(DsemRuns, RunAboveTheCriticalStepFailsWithDiagnosisAndNoSummary)
+{
+  // True critical step of the scene's lattice by power iteration, then 1.5 times it.
+  dsemfem::Scene scene;
+  scene.read(scene_path("cantilever_vibration.prm"));
+  const dsem::DsemSystem system(scene.model(), dsemfem::DsemSection::parse(scene.prm()));
+  const double critical = 2.0 / system.omega_max_power_iteration(3000);
+  std::ostringstream step;
+  step.precision(10);
+  step << 1.5 * critical;
+  const fs::path out = fresh("unstable");
+  const auto r = run_dsemfem("run " + scene_path("cantilever_vibration.prm") + " --out " + out.string() +
+                             " --quiet --set \"Analysis/time step = " + step.str() +
+                             "\" --set \"DSEM/Dynamics/allow unstable time step = true\"");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  for (const char *word : {"unstable", "step", "sphere", "suggested time step"})
+    EXPECT_NE(r.output.find(word), std::string::npos) << word << "\n" << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "failure.txt"));
+}
