@@ -10,6 +10,7 @@ add_library(dsemfem_app
   scene/TimeFunctionParser.cpp
   bench/Benchmark.cpp
   bench/CantileverStaticBenchmark.cpp
+  bench/ElasticKernelBenchmark.cpp
   commands/BenchCommand.cpp
   commands/CommandGuard.cpp
   commands/DsemRunner.cpp

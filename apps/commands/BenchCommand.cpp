@@ -1,6 +1,7 @@
 #include "apps/commands/BenchCommand.h"
 
 #include "apps/bench/CantileverStaticBenchmark.h"
+#include "apps/bench/ElasticKernelBenchmark.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -21,6 +22,7 @@ namespace dsemfem
     std::vector<std::unique_ptr<Benchmark>> all_benchmarks()
     {
       std::vector<std::unique_ptr<Benchmark>> list;
+      list.push_back(std::make_unique<ElasticKernelBenchmark>());
       list.push_back(std::make_unique<CantileverStaticBenchmark>());
       return list;
     }

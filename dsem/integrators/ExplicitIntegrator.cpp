@@ -57,7 +57,9 @@ namespace dsem
           if (free_[3 * s + d])
             v_previous_.component(d)[s] -= 0.5 * dt_ * (f_int_.component(d)[s] + f_ext_.component(d)[s]) * inv_mass_[s];
         }
+    const double strain = energies_.strain;
     energies_ = EnergyBalance{};
+    energies_.strain = strain;
     last_dissipation_ = 0;
     kick();
     energies_.dissipated = last_dissipation_ = 0;

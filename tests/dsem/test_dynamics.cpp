@@ -122,6 +122,31 @@ TEST(ExplicitDynamics, UndampedCantileverConservesEnergy)
     }
 }
 
+TEST(ExplicitDynamics, ReleasedInitialDeflectionConservesEnergy)
+{
+  // Start from a deflected shape at rest: the energy balance counts the initial strain energy.
+  const double L = 1e-3;
+  const Cantilever c(31, 3, 0.3, L);
+  DsemSystem system(c.model, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L));
+  VectorField u(system.n_spheres());
+  for (std::size_t s = 0; s < system.n_spheres(); ++s)
+    {
+      const double x = system.lattice().reference_position(s)[0] / c.model.geometry.size[0];
+      u.z[s] = 1e-7 * x * x; // small: the balance is exact only for the linear part
+    }
+  ExplicitIntegrator integrator(system, 0.9 * system.time_step_bound(), Damping::none);
+  integrator.initialize(0.0, u);
+  const double initial = integrator.energies().initial;
+  EXPECT_GT(initial, 0.0);
+  double worst = 0;
+  for (int step = 0; step < 5000; ++step)
+    {
+      integrator.step();
+      worst = std::max(worst, std::abs(integrator.energies().balance()));
+    }
+  EXPECT_LT(worst, 1e-6 * initial);
+}
+
 TEST(ExplicitDynamics, TimeStepBoundIsRigorousAndStable)
 {
   struct Case
