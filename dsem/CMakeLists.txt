@@ -8,6 +8,7 @@ add_library(dsem_base
   io/ProgressLine.cpp
   io/RunFolder.cpp
   io/XdmfPointWriter.cpp
+  model/Crack.cpp
   model/Region.cpp
   model/SceneText.cpp
   model/TimeFunction.cpp
@@ -27,9 +28,12 @@ add_library(dsem
   bonds/LatticeStiffness.cpp
   bonds/TangentStiffness.cpp
   calibration/StiffnessCalibration.cpp
+  contact/PenaltyContact.cpp
   integrators/ExplicitIntegrator.cpp
   io/DsemOutput.cpp
   lattice/CubicLattice.cpp
+  plasticity/J2ReturnMapping.cpp
+  plasticity/SpherePlasticity.cpp
   solvers/DynamicRelaxationSolver.cpp
   solvers/StaticNewtonSolver.cpp
   system/DsemSimulation.cpp

@@ -21,6 +21,8 @@ add_executable(test_dsem
   dsem/test_static.cpp
   dsem/test_dynamics.cpp
   dsem/test_stability.cpp
+  dsem/test_plasticity.cpp
+  dsem/test_fracture.cpp
 )
 target_link_libraries(test_dsem PRIVATE dsem GTest::gtest_main)
 gtest_discover_tests(test_dsem DISCOVERY_TIMEOUT 60)

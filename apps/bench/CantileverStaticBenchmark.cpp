@@ -25,7 +25,7 @@ namespace dsemfem
     Scene scene;
     scene.read(std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/cantilever_static.prm",
                {"DSEM/Static solver/tolerance = 1e-9"});
-    const dsem::DsemSystem system(scene.model(), DsemSection::parse(scene.prm()));
+    dsem::DsemSystem system(scene.model(), DsemSection::parse(scene.prm()));
     const auto tip = system.select(dsem::Region::parse("x+"), "tip");
     auto tip_deflection = [&](const dsem::VectorField &u) {
       double w = 0;

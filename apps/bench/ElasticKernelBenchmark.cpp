@@ -19,7 +19,7 @@ namespace dsemfem
     model.analysis.type = dsem::Analysis::Type::dynamic;
     dsem::DsemSettings settings;
     settings.sphere_radius = 0.5 * L;
-    const dsem::DsemSystem system(model, settings);
+    dsem::DsemSystem system(model, settings);
     const std::size_t n_spheres = system.n_spheres();
     const double n_bonds = static_cast<double>(system.lattice().n_bonds());
 

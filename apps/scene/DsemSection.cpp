@@ -47,6 +47,25 @@ namespace dsemfem
                    "energy ever put in (initial energy plus work of loads and supports).");
     s.leave_subsection();
 
+    s.enter_subsection("Fracture");
+    s.declare_real("critical stretch", 0.0, ParameterRange::non_negative(),
+                   "A bond breaks irreversibly when its stretch (elongation / length) exceeds this;\n"
+                   "0 switches stretch-based breaking off.");
+    s.declare_real("critical plastic strain", 0.0, ParameterRange::non_negative(),
+                   "With j2 plasticity: a bond breaks when the mean equivalent plastic strain of its two\n"
+                   "spheres exceeds this; 0 switches it off.");
+    s.leave_subsection();
+
+    s.enter_subsection("Contact");
+    s.declare_bool("enabled", false,
+                   "Repulsive penalty contact between unbonded spheres closer than 2r (crack faces,\n"
+                   "folds); off costs nothing.");
+    s.declare_real("stiffness factor", 1.0, ParameterRange::positive(),
+                   "Penalty stiffness as a multiple of the interior edge-spring stiffness kn.");
+    s.declare_integer("max contacts per sphere", 6, 1, 12,
+                      "Contacts per sphere the stable time step allows for (rigorous up to this many).");
+    s.leave_subsection();
+
     s.enter_subsection("Static solver");
     s.declare_selection("method", "newton", "newton|dynamic relaxation",
                         "newton: Newton on the assembled sparse lattice tangent; dynamic relaxation:\n"
@@ -88,6 +107,14 @@ namespace dsemfem
     d.cundall_alpha = prm.get_double(dyn, "cundall alpha");
     d.allow_unstable_time_step = prm.get_bool(dyn, "allow unstable time step");
     d.energy_growth_limit = prm.get_double(dyn, "energy growth limit");
+
+    const std::vector<std::string> fr{"DSEM", "Fracture"};
+    d.critical_stretch = prm.get_double(fr, "critical stretch");
+    d.critical_plastic_strain = prm.get_double(fr, "critical plastic strain");
+    const std::vector<std::string> co{"DSEM", "Contact"};
+    d.contact = prm.get_bool(co, "enabled");
+    d.contact_stiffness_factor = prm.get_double(co, "stiffness factor");
+    d.max_contacts = static_cast<unsigned int>(prm.get_integer(co, "max contacts per sphere"));
 
     const std::vector<std::string> st{"DSEM", "Static solver"};
     d.static_method = prm.get(st, "method") == "newton" ? dsem::StaticMethod::newton : dsem::StaticMethod::dynamic_relaxation;

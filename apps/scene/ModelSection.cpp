@@ -4,6 +4,7 @@
 #include "dsem/base/InputError.h"
 #include "dsem/model/SceneText.h"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,6 +42,19 @@ namespace dsemfem
     s.declare_real_list("size", "1, 1, 1", 3,
                         "Edge lengths of the body's bounding box in x, y, z [m]; a plate is thin in z.\n"
                         "Each must be positive.");
+    s.declare_text("cracks", "",
+                   "a ';'-separated list of slit(x0, y0, x1, y1) or\n"
+                   "rectangle(cx, cy, cz, nx, ny, nz, tx, ty, tz, half_length, half_width)",
+                   "Pre-existing cracks: no bond crosses them and the spheres on their faces are surface\n"
+                   "spheres. slit: a through-thickness segment in the xy plane; rectangle: centre, normal,\n"
+                   "in-plane direction and half-extents. Each must lie inside the body.\n"
+                   "Example: slit(0.09, 0.1, 0.11, 0.1)");
+    s.leave_subsection();
+
+    s.enter_subsection("Initial conditions");
+    s.declare_text("velocity", "", "a ';'-separated list of 'REGION : vx, vy, vz'",
+                   "Initial velocity [m/s] of a region (dynamic analyses); later entries win.\n"
+                   "Example: box(0, 0, 0, 0.01, 0.01, 0.01) : 0, 0, -5");
     s.leave_subsection();
 
     s.enter_subsection("Boundary conditions");
@@ -247,7 +261,47 @@ namespace dsemfem
       if (!(model.geometry.size[d] > 0))
         throw InputError("Geometry/size", prm.get({"Geometry"}, "size"), "three positive lengths");
 
+    for (const std::string &entry : entries_of(prm, {"Geometry"}, "cracks", "Geometry/cracks"))
+      {
+        dsem::Crack crack;
+        try
+          {
+            crack = dsem::Crack::parse(entry);
+          }
+        catch (const std::invalid_argument &e)
+          {
+            throw InputError("Geometry/cracks", entry, std::string("a crack: ") + dsem::Crack::syntax() + " (" + e.what() + ")");
+          }
+        const auto upper = model.geometry.upper();
+        const double tol = 1e-9 * std::max({model.geometry.size[0], model.geometry.size[1], model.geometry.size[2]});
+        for (int d = 0; d < 3; ++d)
+          if ((d < 2 || crack.text.rfind("rectangle", 0) == 0) &&
+              (crack.centre[d] < model.geometry.origin[d] - tol || crack.centre[d] > upper[d] + tol))
+            throw InputError("Geometry/cracks", entry, "a crack whose centre lies inside the body (a crack outside the body)");
+        model.geometry.cracks.push_back(crack);
+      }
+
     model.constraints = parse_constraints(prm);
+
+    for (const std::string &entry : entries_of(prm, {"Initial conditions"}, "velocity", "Initial conditions/velocity"))
+      {
+        const auto [region_text, value] = labelled(entry, "Initial conditions/velocity", "'REGION : vx, vy, vz'");
+        dsem::InitialVelocity v;
+        v.region = parse_region(region_text, "Initial conditions/velocity", entry);
+        const std::vector<std::string> parts = SceneText::split_top_level(value, ',');
+        if (parts.size() != 3)
+          throw InputError("Initial conditions/velocity", entry, "three velocity components 'vx, vy, vz'");
+        try
+          {
+            for (int d = 0; d < 3; ++d)
+              v.value[d] = SceneText::to_double(parts[d]);
+          }
+        catch (const std::invalid_argument &e)
+          {
+            throw InputError("Initial conditions/velocity", entry, std::string("three numbers (") + e.what() + ")");
+          }
+        model.initial_velocities.push_back(v);
+      }
 
     const std::vector<std::string> loads{"Loads"};
     for (const std::string &entry : entries_of(prm, loads, "pressure", "Loads/pressure"))

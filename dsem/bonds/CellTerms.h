@@ -128,11 +128,19 @@ namespace dsem
       return E;
     }
 
-    // Tangential term: adds P = F S to P; returns W.
-    static double add_tangential(const Matrix &G, const Tangential &c, Matrix &P)
+    // Tangential term: adds P = F S to P; returns W. plastic (6 components xx yy zz yz xz xy, may
+    // be null): the plastic strain the term does not see (j2 plasticity).
+    static double add_tangential(const Matrix &G, const Tangential &c, Matrix &P, const double *plastic = nullptr)
     {
       const Matrix F = deformation_gradient(G);
-      const Matrix E = green_lagrange(G);
+      Matrix E = green_lagrange(G);
+      if (plastic)
+        {
+          const int index[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
+          for (int I = 0; I < 3; ++I)
+            for (int J = 0; J < 3; ++J)
+              E[I][J] -= plastic[index[I][J]];
+        }
       Matrix S{};
       const double W = tangential_stress(E, c, S);
       for (int i = 0; i < 3; ++i)

@@ -1,12 +1,17 @@
 // Internal forces and strain energy of a lattice: f = -dW/du, the force the bonds and cells
-// exert on the spheres. One loop per combination of stiffness terms, chosen at compile time, so a
-// model without, say, cell terms runs a loop with no cell code in it.
+// exert on the spheres. One loop per combination of features, chosen once at construction and
+// compiled separately: a scene without plasticity or fracture runs a loop with no yield check
+// and no broken-bond test in it.
 #pragma once
 
 #include "dsem/base/VectorField.h"
 #include "dsem/bonds/LatticeStiffness.h"
+#include "dsem/model/Material.h"
+#include "dsem/system/LatticeState.h"
 
 #include <array>
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace dsem
@@ -14,21 +19,50 @@ namespace dsem
   class InternalForce
   {
   public:
-    explicit InternalForce(const LatticeStiffness &stiffness);
+    struct Features
+    {
+      PlasticityModel plasticity = PlasticityModel::none;
+      bool fracture = false; // report bonds beyond a critical stretch / plastic strain
+    };
 
-    // Overwrites f; returns the strain energy W(u).
+    // What a force evaluation reads and writes besides u and f.
+    struct Context
+    {
+      const LatticeState *committed = nullptr; // spring: committed plastic elongations
+      LatticeState *trial = nullptr;           // j2: return-mapped plastic strains (read); spring: written
+      double spring_yield_strain = 0;          // spring: yield force = kn l yield strain
+      double plastic_work = 0;                 // spring: plastic work of this evaluation (out)
+      double critical_stretch = 0;             // fracture: stretch beyond which a bond breaks (0 = off)
+      double critical_plastic_strain = 0;      // fracture, j2: mean equivalent plastic strain (0 = off)
+      std::vector<std::pair<std::size_t, int>> *candidates = nullptr; // fracture: bonds to break (out)
+    };
+
+    explicit InternalForce(const LatticeStiffness &stiffness);
+    InternalForce(const LatticeStiffness &stiffness, Features features);
+
+    // Elastic lattices (no features): overwrites f, returns the strain energy W(u).
     double compute(const VectorField &u, VectorField &f) const;
+    // With features: plasticity and fracture read and write `context`.
+    double compute(const VectorField &u, VectorField &f, Context &context) const;
 
     // Force on sphere s from bond (s, d) (zero if absent): for section resultants.
-    std::array<double, 3> bond_force(const VectorField &u, std::size_t s, int d) const;
+    std::array<double, 3> bond_force(const VectorField &u, std::size_t s, int d, const Context *context = nullptr) const;
 
     // Love-Weber stress per sphere, sigma_s = (1/V_s) [sum_b f_b (x) (x_j - x_i) / 2 + cell
     // virials / 8], 9 entries per sphere (row-major). volume: owned volume per sphere.
-    void sphere_stress(const VectorField &u, const std::vector<double> &volume, std::vector<double> &stress) const;
+    void sphere_stress(const VectorField &u, const std::vector<double> &volume, std::vector<double> &stress,
+                       const Context *context = nullptr) const;
 
     const LatticeStiffness &stiffness() const { return stiffness_; }
+    const Features &features() const { return features_; }
+    bool has_features() const { return features_.plasticity != PlasticityModel::none || features_.fracture; }
+
+    using Kernel = double (*)(const LatticeStiffness &, const VectorField &, VectorField &, Context *);
 
   private:
+    Kernel select_kernel() const;
+
     const LatticeStiffness &stiffness_;
+    Features features_;
   };
 } // namespace dsem

@@ -32,7 +32,8 @@ namespace dsem
     }
   } // namespace
 
-  void TangentStiffness::bond_block(const LatticeStiffness &k, std::size_t s, int d, const double du[3], double K[3][3])
+  void TangentStiffness::bond_block(const LatticeStiffness &k, std::size_t s, int d, const double du[3], double K[3][3],
+                                    double plastic, bool yielding)
   {
     const double L = k.lattice().spacing();
     const auto &e = CubicLattice::directions()[d];
@@ -42,11 +43,12 @@ namespace dsem
     if (k.model() == StiffnessModel::classic)
       {
         const double ks = k.tangential(s, d);
+        const double kn_t = yielding ? 0.0 : kn;
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b)
             {
               const double nn = X[a] * X[b] / (length0 * length0);
-              K[a][b] = kn * nn + ks * ((a == b) - nn);
+              K[a][b] = kn_t * nn + ks * ((a == b) - nn);
             }
         return;
       }
@@ -56,12 +58,13 @@ namespace dsem
     const double elongation =
       (2 * (X[0] * du[0] + X[1] * du[1] + X[2] * du[2]) + du[0] * du[0] + du[1] * du[1] + du[2] * du[2]) /
       (length + length0);
-    const double geometric = elongation / length;
+    const double geometric = (elongation - plastic) / length;
+    const double material = yielding ? 0.0 : 1.0;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         {
           const double nn = x[a] * x[b] / (length * length);
-          K[a][b] = kn * (nn + geometric * ((a == b) - nn));
+          K[a][b] = kn * (material * nn + geometric * ((a == b) - nn));
         }
   }
 
@@ -144,7 +147,8 @@ namespace dsem
       }
   }
 
-  Eigen::SparseMatrix<double> TangentStiffness::assemble(const LatticeStiffness &k, const VectorField &u)
+  Eigen::SparseMatrix<double> TangentStiffness::assemble(const LatticeStiffness &k, const VectorField &u,
+                                                         const SpringState *springs)
   {
     const CubicLattice &lattice = k.lattice();
     const std::size_t n = lattice.n_spheres();
@@ -159,7 +163,10 @@ namespace dsem
           const std::size_t j = s + lattice.offset(d);
           const double du[3] = {u.x[j] - u.x[s], u.y[j] - u.y[s], u.z[j] - u.z[s]};
           double K[3][3];
-          bond_block(k, s, d, du, K);
+          const std::size_t b = nd * s + d;
+          const bool plastic = springs && springs->plastic_elongation;
+          bond_block(k, s, d, du, K, plastic ? (*springs->plastic_elongation)[b] : 0.0,
+                     plastic && springs->yielding && (*springs->yielding)[b]);
           add_bond_block(t, s, j, K);
         }
     if (cells)

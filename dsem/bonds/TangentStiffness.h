@@ -8,16 +8,30 @@
 
 #include <Eigen/SparseCore>
 
+#include <cstdint>
+#include <vector>
+
 namespace dsem
 {
   class TangentStiffness
   {
   public:
-    static Eigen::SparseMatrix<double> assemble(const LatticeStiffness &stiffness, const VectorField &u);
+    // Spring plasticity: per-bond plastic elongation, and which bonds are yielding (their normal
+    // force is the constant yield force, so only its geometric part remains in the tangent).
+    struct SpringState
+    {
+      const std::vector<double> *plastic_elongation = nullptr;
+      const std::vector<std::uint8_t> *yielding = nullptr;
+    };
+
+    static Eigen::SparseMatrix<double> assemble(const LatticeStiffness &stiffness, const VectorField &u,
+                                                const SpringState *springs = nullptr);
 
     // d f_i / d u_j = -K_b for bond (s, d) with relative displacement du = u_j - u_i: the block
-    // K_b enters K as [K_b, -K_b; -K_b, K_b].
-    static void bond_block(const LatticeStiffness &stiffness, std::size_t s, int d, const double du[3], double K[3][3]);
+    // K_b enters K as [K_b, -K_b; -K_b, K_b]. plastic: plastic elongation of the bond; yielding:
+    // the normal spring is at its yield force.
+    static void bond_block(const LatticeStiffness &stiffness, std::size_t s, int d, const double du[3], double K[3][3],
+                           double plastic = 0.0, bool yielding = false);
     // 24 x 24 tangent of the cell terms of cell c (objective model) at corner displacements uc.
     static void cell_matrix(const LatticeStiffness &stiffness, std::size_t c, const double uc[8][3], double Kc[24][24]);
   };

@@ -22,8 +22,8 @@ namespace dsem
     }
   } // namespace
 
-  ExplicitIntegrator::ExplicitIntegrator(const DsemSystem &system, double time_step, Damping damping)
-    : system_(system), dt_(time_step), damping_(damping)
+  ExplicitIntegrator::ExplicitIntegrator(DsemSystem &system, double time_step, Damping damping)
+    : system_(system), dt_(time_step), damping_(damping), committed_(system.initial_state()), trial_(committed_)
   {
     const std::size_t n = system.n_spheres();
     u_.resize(n), v_.resize(n), f_int_.resize(n), f_ext_.resize(n), reaction_.resize(n), f_int_old_.resize(n);
@@ -44,6 +44,9 @@ namespace dsem
     const std::vector<double> &m = system_.mass();
     u_ = u0.size() == n ? u0 : VectorField(n);
     const VectorField v_start = v0.size() == n ? v0 : VectorField(n);
+    committed_ = trial_ = system_.initial_state();
+    n_broken_ = 0;
+    max_overlap_ = 0;
     system_.apply_displacement_constraints(load_time(), u_);
     compute_forces();
     f_int_old_ = f_int_;
@@ -60,6 +63,7 @@ namespace dsem
     const double strain = energies_.strain;
     energies_ = EnergyBalance{};
     energies_.strain = strain;
+    fracture_energy_ = 0;
     last_dissipation_ = 0;
     kick();
     energies_.dissipated = last_dissipation_ = 0;
@@ -95,7 +99,29 @@ namespace dsem
 
   void ExplicitIntegrator::compute_forces()
   {
-    energies_.strain = system_.internal_force().compute(u_, f_int_);
+    const bool fracture = system_.settings().fracture();
+    candidates_.clear();
+    DsemSystem::ForceResult r = system_.internal_forces(u_, f_int_, committed_, trial_, fracture ? &candidates_ : nullptr);
+    if (!candidates_.empty())
+      {
+        // Break now and re-evaluate at the same displacement: the elastic energy the bonds held
+        // is released (dissipated by fracture).
+        const double before = r.strain_energy;
+        n_broken_ += system_.break_bonds(candidates_);
+        candidates_.clear();
+        r = system_.internal_forces(u_, f_int_, committed_, trial_, nullptr);
+        const double released = before - r.strain_energy;
+        fracture_energy_ += released;
+        energies_.dissipated += released;
+      }
+    if (system_.has_plasticity())
+      {
+        std::swap(committed_, trial_);
+        energies_.dissipated += r.plastic_work;
+      }
+    energies_.strain = r.strain_energy;
+    contact_ = r.contact;
+    max_overlap_ = std::max(max_overlap_, r.contact.max_overlap);
     system_.external_force(load_time(), f_ext_);
   }
 

@@ -2,7 +2,9 @@
 // DsemSettings: none, Rayleigh (alpha M + beta K), Cundall local, adaptive dynamic relaxation.
 // Every step updates the energy balance and checks for instability (non-finite values, or more
 // positive energy than was ever put in times DsemSettings::energy_growth_limit); an unstable run
-// throws dsem::RunFailure naming the step, the sphere and a suggested time step.
+// throws dsem::RunFailure naming the step, the sphere and a suggested time step. Plastic state is
+// committed every step; bonds that meet the fracture criterion break at the end of the step that
+// reached it (the energy they held counts as dissipated).
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -20,7 +22,7 @@ namespace dsem
   {
   public:
     // damping: usually system.settings().damping (dynamic) or a relaxation damping (static).
-    ExplicitIntegrator(const DsemSystem &system, double time_step, Damping damping);
+    ExplicitIntegrator(DsemSystem &system, double time_step, Damping damping);
 
     // Starts at time t0 from displacement u0 and velocity v0 (zero when empty).
     void initialize(double t0, const VectorField &u0 = {}, const VectorField &v0 = {});
@@ -40,6 +42,14 @@ namespace dsem
     const VectorField &internal_force() const { return f_int_; }
     const VectorField &external_force() const { return f_ext_; }
     const EnergyBalance &energies() const { return energies_; }
+    const LatticeState &state() const { return committed_; }
+    // Plastic work and fracture energy since the start (both also in energies().dissipated).
+    double plastic_work() const { return committed_.plastic_work; }
+    double fracture_energy() const { return fracture_energy_; }
+    std::size_t n_broken_bonds() const { return n_broken_; }
+    const PenaltyContact::Statistics &contact() const { return contact_; }
+    // Largest overlap of unbonded spheres seen so far [m].
+    double max_contact_overlap() const { return max_overlap_; }
 
     // Sum of support reactions on the given spheres (force of the supports on the body).
     std::array<double, 3> reaction(const std::vector<std::size_t> &spheres) const;
@@ -56,7 +66,7 @@ namespace dsem
     void kick();
     void check_stability() const;
 
-    const DsemSystem &system_;
+    DsemSystem &system_;
     double dt_;
     Damping damping_;
     double time_ = 0, load_time_ = 0;
@@ -69,5 +79,11 @@ namespace dsem
     double kinetic_free_ = 0;     // kinetic energy of the free components (instability check)
     double last_dissipation_ = 0; // dissipation of the last kick (a re-kick replaces it)
     VectorField v_previous_;      // v(n-1/2): the half-step velocity before the last kick
+    LatticeState committed_, trial_;
+    std::vector<std::pair<std::size_t, int>> candidates_;
+    double fracture_energy_ = 0;
+    std::size_t n_broken_ = 0;
+    PenaltyContact::Statistics contact_;
+    double max_overlap_ = 0;
   };
 } // namespace dsem

@@ -1,5 +1,8 @@
 #include "dsem/io/DsemOutput.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace dsem
 {
   DsemOutput::DsemOutput(RunFolder &folder, const DsemSystem &system) : system_(system)
@@ -10,7 +13,8 @@ namespace dsem
     for (const NamedRegion &r : out.reactions)
       reactions_.push_back({r.name, system.select(r.region, "Output/reactions")});
 
-    std::vector<std::string> columns{"step", "time", "kinetic", "strain", "external_work", "dissipated", "balance_error"};
+    std::vector<std::string> columns{"step",       "time",         "kinetic",      "strain",     "external_work",
+                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap"};
     for (const auto &p : probes_)
       for (const char *c : {"ux", "uy", "uz"})
         columns.push_back(p.name + "_" + c);
@@ -32,7 +36,8 @@ namespace dsem
       }
   }
 
-  void DsemOutput::write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force)
+  void DsemOutput::write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force,
+                                const LatticeState &state)
   {
     if (!fields_)
       return;
@@ -45,12 +50,43 @@ namespace dsem
         x[3 * s] = X[0] + u.x[s], x[3 * s + 1] = X[1] + u.y[s], x[3 * s + 2] = X[2] + u.z[s];
       }
     std::vector<double> stress;
-    system_.internal_force().sphere_stress(u, system_.volume(), stress);
+    LatticeState scratch = state;
+    const InternalForce::Context context = system_.context(state, scratch, nullptr);
+    system_.internal_force().sphere_stress(u, system_.volume(), stress, &context);
     fields_->begin_step(time, x.data(), n);
     fields_->add_field("displacement", FieldKind::vector, u.interleaved().data());
     fields_->add_field("velocity", FieldKind::vector, v.interleaved().data());
     fields_->add_field("force", FieldKind::vector, force.interleaved().data());
     fields_->add_field("stress", FieldKind::tensor, stress.data());
+    if (system_.settings().fracture())
+      fields_->add_field("damage", FieldKind::scalar, system_.damage().data());
+    if (!state.equivalent_plastic_strain.empty())
+      {
+        fields_->add_field("equivalent_plastic_strain", FieldKind::scalar, state.equivalent_plastic_strain.data());
+        std::vector<double> tensor(9 * n);
+        const int index[9] = {0, 5, 4, 5, 1, 3, 4, 3, 2};
+        for (std::size_t s = 0; s < n; ++s)
+          for (int c = 0; c < 9; ++c)
+            tensor[9 * s + c] = state.plastic_strain[6 * s + index[c]];
+        fields_->add_field("plastic_strain", FieldKind::tensor, tensor.data());
+      }
+    if (!state.bond_plastic_elongation.empty())
+      {
+        // Largest plastic strain |p| / l of the bonds at each sphere.
+        std::vector<double> plastic(n, 0.0);
+        const double L = lattice.spacing();
+        for (std::size_t s = 0; s < n; ++s)
+          for (int d = 0; d < CubicLattice::n_directions; ++d)
+            if (lattice.has_bond(s, d))
+              {
+                const double length = CubicLattice::is_diagonal(d) ? std::sqrt(2.0) * L : L;
+                const double e = std::abs(state.bond_plastic_elongation[CubicLattice::n_directions * s + d]) / length;
+                const std::size_t j = s + lattice.offset(d);
+                plastic[s] = std::max(plastic[s], e);
+                plastic[j] = std::max(plastic[j], e);
+              }
+        fields_->add_field("bond_plastic_strain", FieldKind::scalar, plastic.data());
+      }
     fields_->end_step();
   }
 
@@ -65,10 +101,18 @@ namespace dsem
   }
 
   void DsemOutput::write_history(std::size_t step, double time, const EnergyBalance &e, const VectorField &u,
-                                 const std::vector<std::array<double, 3>> &reactions)
+                                 const std::vector<std::array<double, 3>> &reactions, const Extra &extra)
   {
-    std::vector<double> row{double(step), time, e.kinetic, e.strain, e.external_work, e.dissipated,
-                            e.relative_balance_error()};
+    std::vector<double> row{double(step),
+                            time,
+                            e.kinetic,
+                            e.strain,
+                            e.external_work,
+                            e.dissipated,
+                            e.relative_balance_error(),
+                            extra.plastic_work,
+                            double(extra.broken_bonds),
+                            extra.max_overlap};
     for (const auto &p : probes_)
       for (double v : mean_displacement(p, u))
         row.push_back(v);

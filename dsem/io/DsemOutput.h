@@ -1,6 +1,7 @@
 // What a DSEM run writes into its run folder: field snapshots of the spheres (fields.xdmf +
-// fields.h5: displacement, velocity, force, Love-Weber stress, and class, mass, volume as static
-// fields) and history.csv (energies, probe displacements, support reactions).
+// fields.h5: displacement, velocity, force, Love-Weber stress, damage, plastic strain; class,
+// mass, volume as static fields) and history.csv (energies, plastic work, broken bonds, contact
+// overlap, probe displacements, support reactions).
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -31,10 +32,18 @@ namespace dsem
     const std::vector<NamedSet> &probes() const { return probes_; }
     const std::vector<NamedSet> &reactions() const { return reactions_; }
 
-    void write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force);
+    // state: plastic state of the lattice (may be empty for elastic runs).
+    void write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force,
+                      const LatticeState &state);
+    struct Extra
+    {
+      double plastic_work = 0;
+      std::size_t broken_bonds = 0;
+      double max_overlap = 0;
+    };
     // reactions: one total per reaction set, in the order of reactions().
     void write_history(std::size_t step, double time, const EnergyBalance &energies, const VectorField &u,
-                       const std::vector<std::array<double, 3>> &reactions);
+                       const std::vector<std::array<double, 3>> &reactions, const Extra &extra);
 
     std::array<double, 3> mean_displacement(const NamedSet &set, const VectorField &u) const;
     std::size_t n_field_outputs() const { return fields_ ? fields_->n_steps() : 0; }

@@ -1,7 +1,10 @@
-// The body: an axis-aligned box (a plate is a box thin in z).
+// The body: an axis-aligned box (a plate is a box thin in z), possibly with cracks.
 #pragma once
 
+#include "dsem/model/Crack.h"
+
 #include <array>
+#include <vector>
 
 namespace dsem
 {
@@ -9,6 +12,7 @@ namespace dsem
   {
     std::array<double, 3> origin{{0, 0, 0}};
     std::array<double, 3> size{{1, 1, 1}};
+    std::vector<Crack> cracks; // pre-existing cracks: no bond crosses them
 
     std::array<double, 3> upper() const
     {

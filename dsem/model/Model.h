@@ -14,6 +14,13 @@
 
 namespace dsem
 {
+  // Initial velocity of the spheres or nodes of a region (dynamic analyses).
+  struct InitialVelocity
+  {
+    Region region;
+    std::array<double, 3> value{{0, 0, 0}};
+  };
+
   struct Model
   {
     std::string title;
@@ -21,6 +28,7 @@ namespace dsem
     Geometry geometry;
     std::vector<Constraint> constraints;
     Loads loads;
+    std::vector<InitialVelocity> initial_velocities;
     Analysis analysis;
     OutputSettings output;
   };

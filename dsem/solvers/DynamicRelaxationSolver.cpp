@@ -6,7 +6,7 @@
 
 namespace dsem
 {
-  DynamicRelaxationSolver::DynamicRelaxationSolver(const DsemSystem &system, double time_step)
+  DynamicRelaxationSolver::DynamicRelaxationSolver(DsemSystem &system, double time_step)
     : system_(system), integrator_(system, time_step, system.settings().relaxation_damping)
   {
     integrator_.freeze_loads_at(0.0);

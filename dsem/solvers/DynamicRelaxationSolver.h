@@ -18,16 +18,17 @@ namespace dsem
       double force_scale = 0;
     };
 
-    DynamicRelaxationSolver(const DsemSystem &system, double time_step);
+    DynamicRelaxationSolver(DsemSystem &system, double time_step);
 
     // Relaxes at load time t from the current state. Throws dsem::RunFailure if it does not
     // converge within DsemSettings::max_relaxation_steps (or goes unstable).
     Report solve(double t);
 
     const ExplicitIntegrator &integrator() const { return integrator_; }
+    ExplicitIntegrator &integrator() { return integrator_; }
 
   private:
-    const DsemSystem &system_;
+    DsemSystem &system_;
     ExplicitIntegrator integrator_;
   };
 } // namespace dsem

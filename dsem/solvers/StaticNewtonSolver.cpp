@@ -5,6 +5,9 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
+#include <unsupported/Eigen/IterativeSolvers>
+
+#include <functional>
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +15,8 @@
 
 namespace dsem
 {
-  StaticNewtonSolver::StaticNewtonSolver(const DsemSystem &system) : system_(system)
+  StaticNewtonSolver::StaticNewtonSolver(DsemSystem &system)
+    : system_(system), committed_(system.initial_state()), trial_(committed_)
   {
     free_index_.assign(system.n_dofs(), -1);
     for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
@@ -20,11 +24,11 @@ namespace dsem
         free_index_[dof] = static_cast<long>(n_free_++);
   }
 
-  double StaticNewtonSolver::residual(double t, const VectorField &u, std::vector<double> &r_free, double &scale) const
+  double StaticNewtonSolver::residual(double t, const VectorField &u, std::vector<double> &r_free, double &scale)
   {
     const std::size_t n = system_.n_spheres();
     VectorField f_int(n), f_ext(n);
-    system_.internal_force().compute(u, f_int);
+    last_ = system_.internal_forces(u, f_int, committed_, trial_);
     system_.external_force(t, f_ext);
     r_free.assign(n_free_, 0.0);
     double norm = 0, applied = 0, supports = 0;
@@ -47,7 +51,7 @@ namespace dsem
     return std::sqrt(norm);
   }
 
-  StaticNewtonSolver::Report StaticNewtonSolver::solve(double t, VectorField &u) const
+  StaticNewtonSolver::Report StaticNewtonSolver::solve(double t, VectorField &u)
   {
     const DsemSettings &settings = system_.settings();
     system_.apply_displacement_constraints(t, u);
@@ -57,14 +61,28 @@ namespace dsem
     report.history.push_back(report.residual);
 
     Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky;
+    // j2 has no exact lattice tangent: Newton-Krylov with the elastic tangent as preconditioner.
+    const bool newton_krylov = system_.model().material.plasticity == PlasticityModel::j2;
     bool analysed = false;
+    long analysed_non_zeros = 0;
+    auto converged = [&]() {
+      return report.residual <= settings.static_tolerance * report.force_scale || report.residual == 0.0;
+    };
+    auto finish = [&]() {
+      report.plastic_work = last_.plastic_work;
+      report.strain_energy = last_.strain_energy;
+      std::swap(committed_, trial_);
+      trial_ = committed_;
+      return report;
+    };
     for (unsigned int it = 0; it < settings.max_newton_iterations; ++it)
       {
-        if (report.residual <= settings.static_tolerance * report.force_scale || report.residual == 0.0)
-          return report;
+        if (converged())
+          return finish();
 
-        // Free-free block of the tangent.
-        const Eigen::SparseMatrix<double> K = TangentStiffness::assemble(system_.stiffness(), u);
+        // Free-free block of the tangent. Contacts and yielding may change the pattern, so it is
+        // analysed again whenever its size changes.
+        const Eigen::SparseMatrix<double> K = system_.tangent(u, committed_, trial_);
         std::vector<Eigen::Triplet<double>> entries;
         entries.reserve(K.nonZeros());
         for (int col = 0; col < K.outerSize(); ++col)
@@ -76,10 +94,11 @@ namespace dsem
             }
         Eigen::SparseMatrix<double> Kff(n_free_, n_free_);
         Kff.setFromTriplets(entries.begin(), entries.end());
-        if (!analysed)
+        if (!analysed || Kff.nonZeros() != analysed_non_zeros)
           {
             cholesky.analyzePattern(Kff);
             analysed = true;
+            analysed_non_zeros = Kff.nonZeros();
           }
         cholesky.factorize(Kff);
         if (cholesky.info() != Eigen::Success)
@@ -112,7 +131,9 @@ namespace dsem
             throw RunFailure(why.str());
           }
         const Eigen::Map<const Eigen::VectorXd> rhs(r.data(), static_cast<long>(r.size()));
-        const Eigen::VectorXd du = cholesky.solve(rhs);
+        Eigen::VectorXd du = cholesky.solve(rhs);
+        if (newton_krylov)
+          du = krylov_step(t, u, rhs, cholesky, du);
 
         // Line search on the potential along du (Crisfield's secant form): with net force r(u) =
         // -grad(potential), g(a) = du . r(u + a du) vanishes at the minimum along du. The full
@@ -151,8 +172,8 @@ namespace dsem
         if (!std::isfinite(report.residual))
           throw RunFailure("static Newton solve at load time " + std::to_string(t) + ": non-finite residual");
       }
-    if (report.residual <= settings.static_tolerance * report.force_scale || report.residual == 0.0)
-      return report;
+    if (converged())
+      return finish();
     std::ostringstream why;
     why << "static Newton solve at load time " << t << " did not converge in " << settings.max_newton_iterations
         << " iterations: residual " << report.residual << " vs tolerance "
@@ -160,12 +181,83 @@ namespace dsem
     throw RunFailure(why.str());
   }
 
+  namespace
+  {
+    // The Jacobian of the residual applied to a vector by a finite difference of residuals; the
+    // shape Eigen's GMRES needs (rows() and a product with a vector).
+    struct FiniteDifferenceJacobian
+    {
+      std::function<Eigen::VectorXd(const Eigen::VectorXd &)> apply;
+      Eigen::Index n;
+      Eigen::Index rows() const { return n; }
+      Eigen::Index cols() const { return n; }
+      Eigen::VectorXd operator*(const Eigen::VectorXd &v) const { return apply(v); }
+    };
+
+    struct CholeskyPreconditioner
+    {
+      const Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> &cholesky;
+      Eigen::VectorXd solve(const Eigen::VectorXd &b) const { return cholesky.solve(b); }
+    };
+  } // namespace
+
+  Eigen::VectorXd StaticNewtonSolver::krylov_step(double t, const VectorField &u, const Eigen::VectorXd &r,
+                                                  const Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> &cholesky,
+                                                  const Eigen::VectorXd &guess)
+  {
+    // J v = -(r(u + h v) - r(u)) / h with J = -dr/du (the tangent), perturbation of a small
+    // fraction of the displacement scale (at least 1e-6 lattice spacings).
+    double u_scale = 1e-6 * system_.lattice().spacing();
+    for (int d = 0; d < 3; ++d)
+      for (double v : u.component(d))
+        u_scale = std::max(u_scale, std::abs(v));
+    std::vector<double> r_perturbed;
+    VectorField perturbed = u;
+    double scale = 0;
+    FiniteDifferenceJacobian J{[&](const Eigen::VectorXd &v) -> Eigen::VectorXd {
+                                 const double v_max = v.cwiseAbs().maxCoeff();
+                                 if (v_max == 0.0)
+                                   return Eigen::VectorXd::Zero(v.size());
+                                 const double h = 1e-7 * u_scale / v_max;
+                                 perturbed = u;
+                                 for (std::size_t dof = 0; dof < system_.n_dofs(); ++dof)
+                                   if (free_index_[dof] >= 0)
+                                     perturbed.component(dof % 3)[dof / 3] += h * v[free_index_[dof]];
+                                 residual(t, perturbed, r_perturbed, scale);
+                                 const Eigen::Map<const Eigen::VectorXd> rp(r_perturbed.data(), v.size());
+                                 return -(rp - r) / h;
+                               },
+                               r.size()};
+    Eigen::VectorXd du = guess;
+    Eigen::Index iterations = 200;
+    double tolerance = 1e-6;
+    Eigen::internal::gmres(J, r, du, CholeskyPreconditioner{cholesky}, iterations, Eigen::Index(60), tolerance);
+    return du;
+  }
+
+  void StaticNewtonSolver::internal_force(const VectorField &u, VectorField &f) const
+  {
+    LatticeState scratch = committed_;
+    system_.internal_forces(u, f, committed_, scratch);
+  }
+
+  std::vector<std::pair<std::size_t, int>> StaticNewtonSolver::fracture_candidates(const VectorField &u) const
+  {
+    std::vector<std::pair<std::size_t, int>> candidates;
+    if (!system_.settings().fracture())
+      return candidates;
+    LatticeState scratch = committed_;
+    VectorField f(system_.n_spheres());
+    system_.internal_forces(u, f, committed_, scratch, &candidates);
+    return candidates;
+  }
+
   std::array<double, 3> StaticNewtonSolver::reaction(double t, const VectorField &u,
                                                      const std::vector<std::size_t> &spheres) const
   {
     const std::size_t n = system_.n_spheres();
     VectorField f_int(n), f_ext(n);
-    system_.internal_force().compute(u, f_int);
+    internal_force(u, f_int);
     system_.external_force(t, f_ext);
     std::array<double, 3> r{{0, 0, 0}};
     for (std::size_t s : spheres)

@@ -39,6 +39,19 @@ namespace dsem
     bool allow_unstable_time_step = false; // expert: run a fixed step above the bound anyway
     double energy_growth_limit = 10.0;     // instability: positive energy > limit x energy put in
 
+    // Fracture: a bond breaks (irreversibly) when its stretch exceeds critical_stretch or, with j2,
+    // when the mean equivalent plastic strain of its spheres exceeds critical_plastic_strain
+    // (0 switches a criterion off).
+    double critical_stretch = 0.0;
+    double critical_plastic_strain = 0.0;
+    bool fracture() const { return critical_stretch > 0 || critical_plastic_strain > 0; }
+
+    // Contact between unbonded spheres: penalty stiffness = factor x interior edge kn; the stable
+    // time step assumes at most max_contacts contacts per sphere.
+    bool contact = false;
+    double contact_stiffness_factor = 1.0;
+    unsigned int max_contacts = 6;
+
     StaticMethod static_method = StaticMethod::newton;
     double static_tolerance = 1e-10; // residual norm relative to the force scale
     unsigned int max_newton_iterations = 50;

@@ -112,14 +112,18 @@ namespace dsem
 
   void DsemSimulation::run_dynamic(RunFolder &folder, nlohmann::json &summary)
   {
-    const DsemSystem &s = *system_;
+    DsemSystem &s = *system_;
     const Model &model = s.model();
     const double end_time = model.analysis.end_time;
     const std::size_t n_steps = static_cast<std::size_t>(std::ceil(end_time / time_step_ - 1e-9));
     const double dt = end_time / n_steps;
     DsemOutput output(folder, s);
     ExplicitIntegrator integrator(s, dt, s.settings().damping);
-    integrator.initialize(0.0);
+    VectorField v0(s.n_spheres());
+    for (const InitialVelocity &iv : model.initial_velocities)
+      for (std::size_t sphere : s.select(iv.region, "Initial conditions/velocity"))
+        v0.set(sphere, iv.value);
+    integrator.initialize(0.0, VectorField(), v0);
     const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
     const std::size_t history_every = std::max<std::size_t>(1, n_steps / model.output.n_history_outputs);
     auto reactions = [&]() {
@@ -134,9 +138,13 @@ namespace dsem
              format("balance err %.2e", e.relative_balance_error());
     };
     folder.message(format("dynamic analysis: %.0f steps of %.6g s to t = %.6g s", double(n_steps), dt, end_time));
+    auto extra = [&]() {
+      return DsemOutput::Extra{integrator.plastic_work(), s.n_broken_bonds(), integrator.contact().max_overlap};
+    };
     ProgressLine progress("dsem", end_time);
-    output.write_fields(0.0, integrator.displacement(), integrator.velocity(), integrator.internal_force());
-    output.write_history(0, 0.0, integrator.energies(), integrator.displacement(), reactions());
+    output.write_fields(0.0, integrator.displacement(), integrator.velocity(), integrator.internal_force(),
+                        integrator.state());
+    output.write_history(0, 0.0, integrator.energies(), integrator.displacement(), reactions(), extra());
     double max_balance_error = 0;
     const auto start = std::chrono::steady_clock::now();
     for (std::size_t step = 1; step <= n_steps; ++step)
@@ -145,10 +153,11 @@ namespace dsem
         max_balance_error = std::max(max_balance_error, integrator.energies().relative_balance_error());
         const bool last = step == n_steps;
         if (step % history_every == 0 || last)
-          output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(), reactions());
+          output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(), reactions(),
+                               extra());
         if (step % field_every == 0 || last)
           output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(),
-                              integrator.internal_force());
+                              integrator.internal_force(), integrator.state());
         if (step % 64 == 0)
           progress.update(step, integrator.time(), balance_text());
       }
@@ -164,8 +173,12 @@ namespace dsem
                            {"external_work", e.external_work},
                            {"dissipated", e.dissipated},
                            {"peak_strain", e.peak_strain},
+                           {"plastic_work", integrator.plastic_work()},
+                           {"fracture_energy", integrator.fracture_energy()},
                            {"balance_error_final", e.relative_balance_error()},
                            {"balance_error_max", max_balance_error}};
+    summary["broken_bonds"] = s.n_broken_bonds();
+    summary["max_contact_overlap"] = integrator.max_contact_overlap();
     summary["sphere_steps_per_second"] = seconds > 0 ? n_steps * double(s.n_spheres()) / seconds : 0.0;
     nlohmann::json probes, reaction_json;
     for (const auto &p : output.probes())
@@ -180,7 +193,7 @@ namespace dsem
 
   void DsemSimulation::run_static(RunFolder &folder, nlohmann::json &summary)
   {
-    const DsemSystem &s = *system_;
+    DsemSystem &s = *system_;
     const Model &model = s.model();
     const std::size_t n_steps = model.analysis.n_load_steps;
     const bool newton = s.settings().static_method == StaticMethod::newton;
@@ -192,27 +205,37 @@ namespace dsem
     else
       relaxation = std::make_unique<DynamicRelaxationSolver>(s, time_step_);
     const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
-
+    auto state = [&]() -> const LatticeState & {
+      return newton ? newton_solver->state() : relaxation->integrator().state();
+    };
     auto reactions_at = [&](double t) {
       std::vector<std::array<double, 3>> r;
       for (const auto &set : output.reactions())
         r.push_back(newton ? newton_solver->reaction(t, u_, set.spheres) : relaxation->integrator().reaction(set.spheres));
       return r;
     };
-    // Static energy balance: strain energy against the work of loads and supports (trapezoid
-    // over load steps; exact for a linear response).
+    auto internal_force = [&](VectorField &f) {
+      if (newton)
+        newton_solver->internal_force(u_, f);
+      else
+        f = relaxation->integrator().internal_force();
+    };
+    // Static energy balance: strain energy + plastic work against the work of loads and supports
+    // (trapezoid over load steps; exact for a linear response).
     EnergyBalance energies;
+    double fracture_energy = 0;
     VectorField f_applied_old(s.n_spheres()), u_old(s.n_spheres());
     auto applied_force = [&](double t, VectorField &f) {
       VectorField f_int(s.n_spheres());
       s.external_force(t, f);
-      energies.strain = s.internal_force().compute(u_, f_int);
+      internal_force(f_int);
       for (std::size_t dof = 0; dof < s.n_dofs(); ++dof)
         if (s.is_constrained(dof))
           f.component(dof % 3)[dof / 3] = -f_int.component(dof % 3)[dof / 3];
     };
-    output.write_history(0, 0.0, energies, u_, reactions_at(0.0));
-    output.write_fields(0.0, u_, VectorField(s.n_spheres()), VectorField(s.n_spheres()));
+    auto extra = [&]() { return DsemOutput::Extra{state().plastic_work, s.n_broken_bonds(), 0.0}; };
+    output.write_history(0, 0.0, energies, u_, reactions_at(0.0), extra());
+    output.write_fields(0.0, u_, VectorField(s.n_spheres()), VectorField(s.n_spheres()), state());
     folder.message(format("static analysis: %.0f load steps to t = %.6g (", double(n_steps), model.analysis.end_time) +
                    (newton ? "Newton" : "dynamic relaxation") + ")");
     ProgressLine progress("dsem", model.analysis.end_time);
@@ -225,11 +248,42 @@ namespace dsem
         nlohmann::json step{{"load_time", t}};
         if (newton)
           {
-            const StaticNewtonSolver::Report report = newton_solver->solve(t, u_);
+            StaticNewtonSolver::Report report = newton_solver->solve(t, u_);
+            total_iterations += report.iterations;
+            // Fracture: break what the converged state overloads and solve again, until no bond
+            // breaks at this load level.
+            std::size_t broken = 0, rounds = 0;
+            for (auto candidates = newton_solver->fracture_candidates(u_); !candidates.empty();
+                 candidates = newton_solver->fracture_candidates(u_))
+              {
+                VectorField f(s.n_spheres());
+                LatticeState scratch = newton_solver->state();
+                const double before = s.internal_forces(u_, f, newton_solver->state(), scratch).strain_energy;
+                broken += s.break_bonds(candidates);
+                scratch = newton_solver->state();
+                fracture_energy += before - s.internal_forces(u_, f, newton_solver->state(), scratch).strain_energy;
+                try
+                  {
+                    report = newton_solver->solve(t, u_);
+                  }
+                catch (const RunFailure &)
+                  {
+                    // The body lost its load path: it broke apart at this load level.
+                    folder.message(format("load step %.0f: the body fails after %.0f broken bonds", double(k),
+                                          double(s.n_broken_bonds())));
+                    summary["failed_at_load_time"] = t;
+                    throw RunFailure("the body separated (" + std::to_string(s.n_broken_bonds()) +
+                                     " broken bonds) at load time " + std::to_string(t) +
+                                     "; run it as a dynamic analysis to follow the failure");
+                  }
+                total_iterations += report.iterations;
+                if (++rounds > 1000)
+                  break;
+              }
             step["iterations"] = report.iterations;
             step["residual"] = report.residual;
             step["force_scale"] = report.force_scale;
-            total_iterations += report.iterations;
+            step["broken_bonds"] = broken;
           }
         else
           {
@@ -242,6 +296,11 @@ namespace dsem
           }
         VectorField f_applied(s.n_spheres());
         applied_force(t, f_applied);
+        {
+          VectorField f(s.n_spheres());
+          LatticeState scratch = state();
+          energies.strain = s.internal_forces(u_, f, state(), scratch).strain_energy;
+        }
         double work = 0;
         for (int d = 0; d < 3; ++d)
           for (std::size_t i = 0; i < s.n_spheres(); ++i)
@@ -249,14 +308,15 @@ namespace dsem
                     (u_.component(d)[i] - u_old.component(d)[i]);
         energies.external_work += work;
         energies.energy_in += std::abs(work);
+        energies.dissipated = state().plastic_work + (newton ? fracture_energy : relaxation->integrator().fracture_energy());
         energies.peak_strain = std::max(energies.peak_strain, energies.strain);
         f_applied_old = f_applied;
-        output.write_history(k, t, energies, u_, reactions_at(t));
+        output.write_history(k, t, energies, u_, reactions_at(t), extra());
         if (k % field_every == 0 || k == n_steps)
           {
             VectorField f_int(s.n_spheres());
-            s.internal_force().compute(u_, f_int);
-            output.write_fields(t, u_, VectorField(s.n_spheres()), f_int);
+            internal_force(f_int);
+            output.write_fields(t, u_, VectorField(s.n_spheres()), f_int, state());
           }
         steps.push_back(step);
         progress.update(k, t, format("strain energy %.4e J", energies.strain));
@@ -268,7 +328,10 @@ namespace dsem
     summary[newton ? "newton_iterations" : "relaxation_steps"] = total_iterations;
     summary["energies"] = {{"strain", energies.strain},
                            {"external_work", energies.external_work},
+                           {"plastic_work", state().plastic_work},
+                           {"fracture_energy", energies.dissipated - state().plastic_work},
                            {"balance_error_final", energies.relative_balance_error()}};
+    summary["broken_bonds"] = s.n_broken_bonds();
     nlohmann::json probes, reaction_json;
     for (const auto &p : output.probes())
       probes[p.name] = vector_json(output.mean_displacement(p, u_));
@@ -278,6 +341,7 @@ namespace dsem
     summary["probes"] = probes;
     summary["reactions"] = reaction_json;
     folder.message(format("static analysis done: strain energy %.6e J, work %.6e J", energies.strain,
-                          energies.external_work));
+                          energies.external_work) +
+                   format(", plastic work %.6e J, %.0f broken bonds", state().plastic_work, double(s.n_broken_bonds())));
   }
 } // namespace dsem

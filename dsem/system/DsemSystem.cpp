@@ -38,7 +38,12 @@ namespace dsem
         throw InputError("DSEM/closure eta", text(settings_.closure_eta), e.what());
       }
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, k, settings_.stiffness_model, settings_.boundary_rule);
-    force_ = std::make_unique<InternalForce>(*stiffness_);
+    force_ = std::make_unique<InternalForce>(*stiffness_,
+                                             InternalForce::Features{model_.material.plasticity, settings_.fracture()});
+    if (model_.material.plasticity == PlasticityModel::j2)
+      plasticity_ = std::make_unique<SpherePlasticity>(*lattice_, model_.material);
+    if (settings_.contact)
+      contact_ = std::make_unique<PenaltyContact>(*lattice_, settings_.contact_stiffness_factor * k.kn_edge);
     build_masses();
     build_constraints();
     build_loads();
@@ -81,7 +86,40 @@ namespace dsem
     const double shift = centres ? 0.0 : 0.5 * L;
     lattice_ = std::make_unique<CubicLattice>(
       n, L, CubicLattice::Point{{g.origin[0] + shift, g.origin[1] + shift, g.origin[2] + shift}}, settings_.convention);
-    lattice_->create_bonds(bond_filter_);
+    // Bonds never cross a crack (nor what the caller's filter excludes).
+    const std::vector<Crack> &cracks = model_.geometry.cracks;
+    const CubicLattice &lat = *lattice_;
+    lattice_->create_bonds([&](std::size_t a, std::size_t b) {
+      if (bond_filter_ && !bond_filter_(a, b))
+        return false;
+      for (const Crack &c : cracks)
+        if (c.cuts(lat.reference_position(a), lat.reference_position(b)))
+          return false;
+      return true;
+    });
+    // A crack that cuts nothing is a mistake in the scene (outside the body, or too small).
+    for (const Crack &c : cracks)
+      {
+        bool cuts = false;
+        for (std::size_t s = 0; s < lat.n_spheres() && !cuts; ++s)
+          {
+            const auto g = lat.grid_index(s);
+            for (int d = 0; d < CubicLattice::n_directions && !cuts; ++d)
+              {
+                const auto &e = CubicLattice::directions()[d];
+                if (lat.inside(g[0] + e[0], g[1] + e[1], g[2] + e[2]))
+                  cuts = c.cuts(lat.reference_position(s), lat.reference_position(s + lat.offset(d)));
+              }
+          }
+        if (!cuts)
+          throw InputError("Geometry/cracks", c.text,
+                           "a crack inside the body that crosses at least one bond (this one is outside the body "
+                           "or shorter than the lattice spacing " + text(L) + ")");
+      }
+    initial_bonds_.resize(lat.n_spheres());
+    for (std::size_t s = 0; s < lat.n_spheres(); ++s)
+      initial_bonds_[s] = static_cast<std::uint8_t>(lat.n_neighbours(s));
+    initial_n_bonds_ = lat.n_bonds();
   }
 
   void DsemSystem::build_masses()
@@ -99,6 +137,116 @@ namespace dsem
                        : cube;
         mass_[s] = model_.material.density * volume_[s];
       }
+  }
+
+  LatticeState DsemSystem::initial_state() const
+  {
+    LatticeState state;
+    if (plasticity_)
+      plasticity_->initialize(state);
+    if (model_.material.plasticity == PlasticityModel::spring)
+      state.bond_plastic_elongation.assign(CubicLattice::n_directions * n_spheres(), 0.0);
+    return state;
+  }
+
+  InternalForce::Context DsemSystem::context(const LatticeState &committed, LatticeState &trial,
+                                             std::vector<std::pair<std::size_t, int>> *candidates) const
+  {
+    InternalForce::Context c;
+    c.committed = &committed;
+    c.trial = &trial;
+    c.spring_yield_strain = model_.material.yield_stress / model_.material.young_modulus;
+    if (candidates)
+      {
+        c.critical_stretch = settings_.critical_stretch;
+        c.critical_plastic_strain = settings_.critical_plastic_strain;
+        c.candidates = candidates;
+      }
+    return c;
+  }
+
+  DsemSystem::ForceResult DsemSystem::internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed,
+                                                      LatticeState &trial,
+                                                      std::vector<std::pair<std::size_t, int>> *candidates) const
+  {
+    ForceResult r;
+    if (!force_->has_features())
+      r.strain_energy = force_->compute(u, f);
+    else
+      {
+        if (plasticity_)
+          r.plastic_work = plasticity_->return_map(u, committed, trial, volume_);
+        std::vector<std::pair<std::size_t, int>> ignored;
+        InternalForce::Context c = context(committed, trial, settings_.fracture() ? (candidates ? candidates : &ignored) : nullptr);
+        r.strain_energy = force_->compute(u, f, c);
+        if (model_.material.plasticity == PlasticityModel::spring)
+          {
+            r.plastic_work = c.plastic_work;
+            trial.plastic_work = committed.plastic_work + c.plastic_work;
+          }
+      }
+    if (contact_)
+      {
+        r.contact = contact_->add_forces(u, f);
+        r.strain_energy += r.contact.energy;
+      }
+    return r;
+  }
+
+  Eigen::SparseMatrix<double> DsemSystem::tangent(const VectorField &u, const LatticeState &committed,
+                                                  const LatticeState &trial) const
+  {
+    std::vector<std::uint8_t> yielding;
+    if (model_.material.plasticity == PlasticityModel::spring && !trial.bond_plastic_elongation.empty())
+      {
+        yielding.assign(trial.bond_plastic_elongation.size(), 0);
+        for (std::size_t b = 0; b < yielding.size(); ++b)
+          yielding[b] = trial.bond_plastic_elongation[b] != committed.bond_plastic_elongation[b];
+      }
+    TangentStiffness::SpringState springs{&trial.bond_plastic_elongation, &yielding};
+    Eigen::SparseMatrix<double> K =
+      TangentStiffness::assemble(*stiffness_, u, yielding.empty() ? nullptr : &springs);
+    if (contact_)
+      {
+        std::vector<Eigen::Triplet<double>> t;
+        contact_->add_tangent(u, t);
+        if (!t.empty())
+          {
+            Eigen::SparseMatrix<double> C(K.rows(), K.cols());
+            C.setFromTriplets(t.begin(), t.end());
+            K += C;
+          }
+      }
+    return K;
+  }
+
+  std::size_t DsemSystem::break_bonds(const std::vector<std::pair<std::size_t, int>> &bonds)
+  {
+    std::size_t removed = 0;
+    for (const auto &[s, d] : bonds)
+      if (lattice_->has_bond(s, d))
+        {
+          lattice_->remove_bond(s, d);
+          ++removed;
+        }
+    if (removed)
+      {
+        stiffness_->rebuild();
+        if (plasticity_)
+          plasticity_->rebuild();
+      }
+    return removed;
+  }
+
+  std::size_t DsemSystem::n_broken_bonds() const { return initial_n_bonds_ - lattice_->n_bonds(); }
+
+  std::vector<double> DsemSystem::damage() const
+  {
+    std::vector<double> d(n_spheres(), 0.0);
+    for (std::size_t s = 0; s < n_spheres(); ++s)
+      if (initial_bonds_[s] > 0)
+        d[s] = 1.0 - double(lattice_->n_neighbours(s)) / initial_bonds_[s];
+    return d;
   }
 
   double DsemSystem::total_mass() const
@@ -317,6 +465,9 @@ namespace dsem
               row[3 * corners[A / 3] + A % 3] += code_rows[code][A];
           }
       }
+    if (contact_)
+      for (double &r : row)
+        r += 2 * contact_->stiffness() * settings_.max_contacts;
     double omega2 = 0;
     for (std::size_t dof = 0; dof < 3 * n; ++dof)
       omega2 = std::max(omega2, row[dof] / mass_[dof / 3]);

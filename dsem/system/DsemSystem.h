@@ -6,10 +6,15 @@
 
 #include "dsem/base/VectorField.h"
 #include "dsem/bonds/InternalForce.h"
+#include "dsem/contact/PenaltyContact.h"
+#include "dsem/plasticity/SpherePlasticity.h"
+#include "dsem/system/LatticeState.h"
 #include "dsem/bonds/LatticeStiffness.h"
 #include "dsem/lattice/CubicLattice.h"
 #include "dsem/model/Model.h"
 #include "dsem/system/DsemSettings.h"
+
+#include <Eigen/SparseCore>
 
 #include <memory>
 #include <string>
@@ -39,6 +44,37 @@ namespace dsem
     const LatticeStiffness &stiffness() const { return *stiffness_; }
     LatticeStiffness &stiffness() { return *stiffness_; }
     const InternalForce &internal_force() const { return *force_; }
+
+    // One evaluation of the lattice's internal forces (bonds, cells, plasticity, contact) at u:
+    // plasticity starts from `committed` and writes `trial`; bonds beyond the fracture
+    // criterion are appended to `candidates` (when given). Overwrites f.
+    struct ForceResult
+    {
+      double strain_energy = 0; // elastic energy of bonds and cells plus contact energy
+      double plastic_work = 0;  // plastic work of the increment committed -> trial
+      PenaltyContact::Statistics contact;
+    };
+    ForceResult internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed, LatticeState &trial,
+                                std::vector<std::pair<std::size_t, int>> *candidates = nullptr) const;
+    // The state before any loading (zero plastic strain).
+    LatticeState initial_state() const;
+    bool has_plasticity() const { return model_.material.plasticity != PlasticityModel::none; }
+    bool has_contact() const { return contact_ != nullptr; }
+    const PenaltyContact *contact() const { return contact_.get(); }
+    const SpherePlasticity *sphere_plasticity() const { return plasticity_.get(); }
+    // Tangent for Newton: the lattice tangent with the plastic state of `trial` (yielding springs
+    // carry their constant yield force; j2 uses the elastic tangent) plus contact.
+    Eigen::SparseMatrix<double> tangent(const VectorField &u, const LatticeState &committed, const LatticeState &trial) const;
+    // Force-evaluation context for the kernel (plasticity inputs, fracture thresholds).
+    InternalForce::Context context(const LatticeState &committed, LatticeState &trial,
+                                   std::vector<std::pair<std::size_t, int>> *candidates) const;
+
+    // Fracture: removes the bonds irreversibly and updates stiffness codes and neighbourhoods.
+    // Returns the number actually removed.
+    std::size_t break_bonds(const std::vector<std::pair<std::size_t, int>> &bonds);
+    std::size_t n_broken_bonds() const;
+    // Per sphere: broken bonds / bonds it had after lattice creation (0 ... 1).
+    std::vector<double> damage() const;
     std::size_t n_spheres() const { return lattice_->n_spheres(); }
     std::size_t n_dofs() const { return 3 * n_spheres(); }
 
@@ -93,6 +129,10 @@ namespace dsem
     std::unique_ptr<CubicLattice> lattice_;
     std::unique_ptr<LatticeStiffness> stiffness_;
     std::unique_ptr<InternalForce> force_;
+    std::unique_ptr<SpherePlasticity> plasticity_;
+    std::unique_ptr<PenaltyContact> contact_;
+    std::vector<std::uint8_t> initial_bonds_; // per sphere, after cracks
+    std::size_t initial_n_bonds_ = 0;
     std::vector<double> mass_, volume_;
     std::vector<DofConstraint> constraints_;
     std::vector<std::uint8_t> constrained_;

@@ -1,0 +1,209 @@
+// Plasticity of the lattice: the J2 radial return on known trial states, the homogeneous
+// uniaxial path of a j2 block against the analytic elastic-plastic curves (loading, unloading,
+// residual strain, plastic incompressibility), and the spring model's initial slope and yield
+// point against its calibration.
+#include "DsemTestSupport.h"
+#include "dsem/plasticity/J2ReturnMapping.h"
+#include "dsem/solvers/StaticNewtonSolver.h"
+#include "dsem/system/DsemSystem.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+using namespace dsem;
+using Sym = J2ReturnMapping::Symmetric;
+
+TEST(J2ReturnMapping, ElasticTrialStateIsUnchanged)
+{
+  const J2ReturnMapping law(200e9, 0.3, 250e6, 0);
+  const Sym strain{{1e-4, -3e-5, -3e-5, 0, 0, 2e-5}};
+  Sym p_new, sigma;
+  double alpha = -1;
+  EXPECT_EQ(law.update(strain, Sym{}, 0.0, p_new, alpha, sigma), 0.0);
+  EXPECT_EQ(alpha, 0.0);
+  EXPECT_EQ(p_new, Sym{});
+  const Sym expected = law.stress(strain, Sym{});
+  for (int c = 0; c < 6; ++c)
+    EXPECT_EQ(sigma[c], expected[c]);
+}
+
+TEST(J2ReturnMapping, UniaxialTrialStateReturnsExactly)
+{
+  // Strain with a purely deviatoric part along x: e = diag(2a, -a, -a). Trial s = 2 mu e,
+  // q = 2 mu |e| sqrt(3/2) = 6 mu a; with hardening H: d_gamma = (q - sigma_y) / (3 mu + H).
+  const double E = 200e9, nu = 0.3, sy = 250e6, H = 2e9;
+  const double mu = E / (2 * (1 + nu));
+  const J2ReturnMapping law(E, nu, sy, H);
+  const double a = 1e-3;
+  const Sym strain{{2 * a, -a, -a, 0, 0, 0}};
+  Sym p, sigma;
+  double alpha = 0;
+  const double d_gamma = law.update(strain, Sym{}, 0.0, p, alpha, sigma);
+  const double q_trial = 6 * mu * a;
+  const double expected_gamma = (q_trial - sy) / (3 * mu + H);
+  EXPECT_NEAR(d_gamma, expected_gamma, 1e-15 * expected_gamma);
+  EXPECT_NEAR(alpha, expected_gamma, 1e-15 * expected_gamma);
+  // Plastic strain along the flow direction 3/2 s / q = diag(1, -1/2, -1/2).
+  EXPECT_NEAR(p[0], expected_gamma, 1e-15);
+  EXPECT_NEAR(p[1], -0.5 * expected_gamma, 1e-15);
+  EXPECT_NEAR(J2ReturnMapping::trace(p), 0.0, 1e-18);
+  // The returned stress lies on the hardened yield surface.
+  EXPECT_NEAR(J2ReturnMapping::von_mises(sigma), sy + H * alpha, 1e-9 * sy);
+  // Pressure is untouched by the return.
+  const Sym trial = law.stress(strain, Sym{});
+  EXPECT_NEAR(J2ReturnMapping::trace(sigma), J2ReturnMapping::trace(trial), 1e-9 * sy);
+}
+
+TEST(J2ReturnMapping, ShearTrialStateAndConsistency)
+{
+  // Pure shear e_xy = g: trial q = sqrt(3) * 2 mu g; perfect plasticity returns to q = sigma_y.
+  const double E = 70e9, nu = 0.33, sy = 100e6;
+  const double mu = E / (2 * (1 + nu));
+  const J2ReturnMapping law(E, nu, sy, 0);
+  const double g = 5e-3;
+  Sym p, sigma;
+  double alpha = 0;
+  const double d_gamma = law.update(Sym{{0, 0, 0, 0, 0, g}}, Sym{}, 0.0, p, alpha, sigma);
+  const double q_trial = std::sqrt(3.0) * 2 * mu * g;
+  EXPECT_NEAR(d_gamma, (q_trial - sy) / (3 * mu), 1e-15);
+  EXPECT_NEAR(sigma[5], sy / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(J2ReturnMapping::von_mises(sigma), sy, 1e-6);
+  // A second call from the returned state with the same strain is elastic (consistency).
+  Sym p2, sigma2;
+  double alpha2 = 0;
+  EXPECT_LT(law.update(Sym{{0, 0, 0, 0, 0, g}}, p, alpha, p2, alpha2, sigma2), 1e-15 * d_gamma);
+}
+
+namespace
+{
+  // Uniaxial stress on a block: rollers on x-, lines against rigid motion, x+ displaced by
+  // strain(t) * Lx. Returns (strain, stress, lateral strain) per load step.
+  struct UniaxialPoint
+  {
+    double strain, stress, lateral;
+  };
+
+  std::vector<UniaxialPoint> uniaxial_path(PlasticityModel plasticity, double H, std::function<double(double)> strain,
+                                           std::size_t n_steps, double end_time, double nu = 0.3)
+  {
+    const double L = 1e-3;
+    Model m = dsem_test::box_model({{6, 4, 4}}, L, 200e9, nu);
+    m.material.plasticity = plasticity;
+    m.material.yield_stress = 250e6;
+    m.material.hardening_modulus = H;
+    const double Lx = m.geometry.size[0], Ly = m.geometry.size[1], Lz = m.geometry.size[2];
+    auto fixed = [](const char *region, std::array<bool, 3> c) {
+      Constraint k;
+      k.region = Region::parse(region);
+      k.components = c;
+      return k;
+    };
+    m.constraints.push_back(fixed("x-", {{true, false, false}}));
+    m.constraints.push_back(fixed("box(0, 0, 0, 0, 0, 1)", {{false, true, false}}));
+    m.constraints.push_back(fixed("box(0, 0, 0, 0, 1, 0)", {{false, false, true}}));
+    Constraint pull;
+    pull.region = Region::parse("x+");
+    pull.type = Constraint::Type::displacement;
+    pull.components = {{true, false, false}};
+    pull.value[0].function = [=](double t) { return strain(t) * Lx; };
+    m.constraints.push_back(pull);
+    DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+    settings.max_newton_iterations = 400;
+    settings.static_tolerance = 1e-10;
+    DsemSystem system(m, settings);
+    StaticNewtonSolver solver(system);
+    VectorField u(system.n_spheres());
+    const auto face = system.select(Region::parse("x+"), "test");
+    const auto side = system.select(Region::parse("y+"), "test");
+    std::vector<UniaxialPoint> path;
+    for (std::size_t k = 1; k <= n_steps; ++k)
+      {
+        const double t = end_time * k / n_steps;
+        solver.solve(t, u);
+        const double F = solver.reaction(t, u, face)[0];
+        double uy = 0;
+        for (std::size_t s : side)
+          uy += u.y[s] / side.size();
+        path.push_back({strain(t), F / (Ly * Lz), uy / Ly});
+      }
+    return path;
+  }
+} // namespace
+
+TEST(J2Plasticity, HomogeneousUniaxialPathMatchesAnalyticCurves)
+{
+  const double E = 200e9, sy = 250e6, ey = sy / E;
+  // Load to 4 yield strains, unload to 1 yield strain (below zero stress), reload to 5.
+  auto strain = [=](double t) {
+    if (t <= 4)
+      return ey * t;
+    if (t <= 7)
+      return ey * (4 - (t - 4));
+    return ey * (1 + (t - 7));
+  };
+  for (double H : {0.0, 20e9})
+    {
+      const double Et = E * H / (E + H);
+      const std::vector<UniaxialPoint> path = uniaxial_path(PlasticityModel::j2, H, strain, 44, 11.0);
+      // Analytic 1D response along the same strain path (small strain, isotropic hardening).
+      double ep = 0, alpha = 0, worst = 0;
+      for (std::size_t k = 0; k < path.size(); ++k)
+        {
+          const double e = path[k].strain;
+          double sigma = E * (e - ep);
+          const double f = std::abs(sigma) - (sy + H * alpha);
+          if (f > 0)
+            {
+              const double dg = f / (E + H);
+              ep += std::copysign(dg, sigma);
+              alpha += dg;
+              sigma = E * (e - ep);
+            }
+          worst = std::max(worst, std::abs(path[k].stress - sigma) / sy);
+        }
+      std::printf("j2 uniaxial path, H = %.0f GPa: max |sigma_DSEM - sigma_analytic| = %.3e sigma_y "
+                  "(E_t = %.3g GPa)\n",
+                  H / 1e9, worst, Et / 1e9);
+      EXPECT_LT(worst, 0.01);
+      // Unloading slope is E: stress drop between t = 5 and t = 6 (one yield strain of unloading).
+      const double drop = path[19].stress - path[23].stress;
+      EXPECT_NEAR(drop / (E * ey), 1.0, 0.01);
+      // Residual strain at zero stress: e_max - sigma_max / E, from the analytic curve.
+      const double sigma_max = sy + Et * 3 * ey;
+      const double residual = 4 * ey - sigma_max / E;
+      // Stress crosses zero on unloading where e = residual; interpolate the DSEM path.
+      for (std::size_t k = 16; k + 1 < 28; ++k)
+        if (path[k].stress > 0 && path[k + 1].stress <= 0)
+          {
+            const double f = path[k].stress / (path[k].stress - path[k + 1].stress);
+            const double e0 = path[k].strain + f * (path[k + 1].strain - path[k].strain);
+            std::printf("  residual strain %.5e (analytic %.5e)\n", e0, residual);
+            EXPECT_NEAR(e0 / residual, 1.0, 0.01);
+          }
+      // Plastic flow keeps the volume: at peak load the lateral strain is -(nu sigma/E + ep/2).
+      const UniaxialPoint &peak = path[15];
+      const double ep_peak = 4 * ey - (sy + Et * 3 * ey) / E;
+      const double lateral = -(0.3 * peak.stress / E + 0.5 * ep_peak);
+      EXPECT_NEAR(peak.lateral / lateral, 1.0, 0.01);
+    }
+}
+
+TEST(SpringPlasticity, InitialSlopeAndYieldPointFollowTheCalibration)
+{
+  const double E = 200e9, sy = 250e6, ey = sy / E;
+  // Strain in steps of ey / 10 up to 2 ey.
+  auto strain = [=](double t) { return ey * t; };
+  const std::vector<UniaxialPoint> path = uniaxial_path(PlasticityModel::spring, 0.0, strain, 20, 2.0);
+  const std::vector<UniaxialPoint> elastic = uniaxial_path(PlasticityModel::none, 0.0, strain, 20, 2.0);
+  // Initial slope E.
+  EXPECT_NEAR(path[4].stress / path[4].strain / E, 1.0, 0.01);
+  // The same as the elastic lattice up to the calibrated first yield sigma_y (the bonds along
+  // the load reach their yield strain sigma_y / E there), softer beyond it.
+  for (std::size_t k = 0; k < 9; ++k) // up to 0.9 ey
+    EXPECT_NEAR(path[k].stress / elastic[k].stress, 1.0, 1e-8) << k; // both converged to 1e-10
+  EXPECT_LT(path[10].stress / elastic[10].stress, 1.0 - 1e-3); // at 1.1 ey: yielded
+  std::printf("spring plasticity: sigma at 2 ey = %.4f sigma_y (elastic would be 2)\n", path.back().stress / sy);
+}
