@@ -27,6 +27,8 @@ add_library(dsem
   bonds/InternalForce.cpp
   bonds/LatticeStiffness.cpp
   bonds/TangentStiffness.cpp
+  calibration/PlateCellProblem.cpp
+  calibration/SeedClassCalibration.cpp
   calibration/StiffnessCalibration.cpp
   contact/PenaltyContact.cpp
   integrators/ExplicitIntegrator.cpp

@@ -23,6 +23,7 @@ add_executable(test_dsem
   dsem/test_stability.cpp
   dsem/test_plasticity.cpp
   dsem/test_fracture.cpp
+  dsem/test_boundary_rules.cpp
 )
 target_link_libraries(test_dsem PRIVATE dsem GTest::gtest_main)
 gtest_discover_tests(test_dsem DISCOVERY_TIMEOUT 60)

@@ -26,10 +26,14 @@ namespace dsemfem
     s.declare_real("closure eta", 1.0, ParameterRange::positive(),
                    "Closure kn_diagonal / kn_edge of the spring calibration (DESIGN 4.1). The objective\n"
                    "model needs non-negative tangential springs; eta = 1 always gives them.");
-    s.declare_selection("boundary rule", "cell", "cell|uniform",
+    s.declare_selection("boundary rule", "cell", "cell|uniform|seed|calibrated",
                         "cell: a bond's stiffness is scaled by the share of basic cubes that contain it\n"
                         "(1/2 in a free face, 1/4 along a free edge), exact for uniform strain in the centres\n"
-                        "convention; uniform: interior stiffness everywhere (the seed's baseline).");
+                        "convention; uniform: interior stiffness everywhere (the seed's baseline); seed: one\n"
+                        "factor per sphere class from energy conservation (a reconstruction of the seed's\n"
+                        "revision); calibrated: cell rule plus in-plane spring factors per layer of a plate so\n"
+                        "that its membrane and bending stiffness equal the continuum plate's (objective model,\n"
+                        "centres convention, at least 3 layers).");
 
     s.enter_subsection("Dynamics");
     s.declare_selection("damping", "none", "none|rayleigh|cundall|adaptive",
@@ -94,7 +98,11 @@ namespace dsemfem
     d.stiffness_model =
       prm.get(p, "stiffness model") == "classic" ? dsem::StiffnessModel::classic : dsem::StiffnessModel::objective;
     d.closure_eta = prm.get_double(p, "closure eta");
-    d.boundary_rule = prm.get(p, "boundary rule") == "uniform" ? dsem::BoundaryRule::uniform : dsem::BoundaryRule::cell;
+    const std::string rule = prm.get(p, "boundary rule");
+    d.boundary_rule = rule == "uniform"      ? dsem::BoundaryRule::uniform
+                      : rule == "seed"       ? dsem::BoundaryRule::seed
+                      : rule == "calibrated" ? dsem::BoundaryRule::calibrated
+                                             : dsem::BoundaryRule::cell;
 
     const std::vector<std::string> dyn{"DSEM", "Dynamics"};
     const std::string damping = prm.get(dyn, "damping");

@@ -43,7 +43,9 @@ namespace dsem
 
   double LatticeStiffness::rule_factor(std::size_t s, int d) const
   {
-    if (rule_ == BoundaryRule::uniform)
+    // The seed rule starts from interior stiffness everywhere; the calibrated one from the cell
+    // rule. Their refinements come through scale_bonds / scale_cells.
+    if (rule_ == BoundaryRule::uniform || rule_ == BoundaryRule::seed)
       return 1.0;
     return static_cast<double>(lattice_.n_cells_of_bond(s, d)) / CubicLattice::n_cells_of_bond_unbounded(d);
   }
@@ -63,6 +65,16 @@ namespace dsem
             if (tangential_factor)
               tangential_scale_[nd * s + d] *= tangential_factor(s, d);
           }
+    rebuild();
+  }
+
+  void LatticeStiffness::scale_cells(const std::function<double(std::size_t)> &factor)
+  {
+    if (cell_scale_.empty())
+      cell_scale_.assign(lattice_.n_spheres(), 1.0);
+    for (std::size_t c = 0; c < lattice_.n_spheres(); ++c)
+      if (lattice_.has_cell(c))
+        cell_scale_[c] *= factor(c);
     rebuild();
   }
 
@@ -134,6 +146,9 @@ namespace dsem
               add(i, j, k + u, 3), add(i, j + 1, k + u, 4), add(i, j + u, k, 5), add(i, j + u, k + 1, 6),
                 add(i + u, j, k, 7), add(i + u, j, k + 1, 8);
           }
+        if (!cell_scale_.empty())
+          for (double &v : key)
+            v *= cell_scale_[c];
         bool any = false;
         for (double v : key)
           any |= v != 0.0;

@@ -34,6 +34,8 @@ namespace dsem
     // through-thickness calibration). Re-encodes the tables.
     void scale_bonds(const std::function<double(std::size_t s, int d)> &normal_factor,
                      const std::function<double(std::size_t s, int d)> &tangential_factor);
+    // Multiplies the cell terms (volumetric and tangential) of cell c by factor(c).
+    void scale_cells(const std::function<double(std::size_t cell)> &factor);
     // Re-derives codes after bonds were removed from the lattice (fracture, cracks).
     void rebuild();
 
@@ -72,6 +74,7 @@ namespace dsem
     StiffnessModel model_;
     BoundaryRule rule_;
     std::vector<double> normal_scale_, tangential_scale_; // per bond, from scale_bonds (empty = 1)
+    std::vector<double> cell_scale_;                      // per cell, from scale_cells (empty = 1)
     std::vector<std::uint8_t> bond_codes_, cell_codes_;
     std::vector<double> normal_table_, tangential_table_, volumetric_table_;
     std::vector<CellTangential> cell_tangential_table_;

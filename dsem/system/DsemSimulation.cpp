@@ -27,7 +27,16 @@ namespace dsem
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
     const char *name_of(StiffnessModel m) { return m == StiffnessModel::classic ? "classic" : "objective"; }
-    const char *name_of(BoundaryRule r) { return r == BoundaryRule::uniform ? "uniform" : "cell"; }
+    const char *name_of(BoundaryRule r)
+    {
+      switch (r)
+        {
+        case BoundaryRule::uniform: return "uniform";
+        case BoundaryRule::seed: return "seed";
+        case BoundaryRule::calibrated: return "calibrated";
+        default: return "cell";
+        }
+    }
     const char *name_of(GeometryConvention c) { return c == GeometryConvention::centres ? "centres" : "filled"; }
   } // namespace
 
@@ -80,6 +89,10 @@ namespace dsem
     d["springs"] = {{"kn_edge", k.kn_edge}, {"ks_edge", k.ks_edge}, {"kn_diagonal", k.kn_diagonal},
                     {"ks_diagonal", k.ks_diagonal}, {"volumetric_modulus", k.volumetric_modulus}};
     d["total_mass"] = s.total_mass();
+    if (!s.layer_factors().empty())
+      d["layer_factors"] = s.layer_factors();
+    if (s.settings().boundary_rule == BoundaryRule::seed)
+      d["class_factors"] = s.class_factors();
     d["time_step_bound"] = s.time_step_bound();
     d["interior_critical_step"] = s.interior_critical_step();
     d["time_step"] = time_step_;

@@ -2,6 +2,8 @@
 
 #include "dsem/base/InputError.h"
 #include "dsem/bonds/TangentStiffness.h"
+#include "dsem/calibration/PlateCellProblem.h"
+#include "dsem/calibration/SeedClassCalibration.h"
 #include "dsem/calibration/StiffnessCalibration.h"
 
 #include <algorithm>
@@ -38,6 +40,7 @@ namespace dsem
         throw InputError("DSEM/closure eta", text(settings_.closure_eta), e.what());
       }
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, k, settings_.stiffness_model, settings_.boundary_rule);
+    refine_boundary_rule(k);
     force_ = std::make_unique<InternalForce>(*stiffness_,
                                              InternalForce::Features{model_.material.plasticity, settings_.fracture()});
     if (model_.material.plasticity == PlasticityModel::j2)
@@ -136,6 +139,64 @@ namespace dsem
                        ? cube * lattice_->n_geometric_cells_around(s) / 8.0
                        : cube;
         mass_[s] = model_.material.density * volume_[s];
+      }
+  }
+
+  void DsemSystem::refine_boundary_rule(const SpringConstants &k)
+  {
+    const Material &m = model_.material;
+    const CubicLattice &lat = *lattice_;
+    const std::size_t n = lat.n_spheres();
+    if (settings_.boundary_rule == BoundaryRule::seed)
+      {
+        class_factors_ = SeedClassCalibration::class_factors(k, settings_.stiffness_model, lat.spacing(), m.young_modulus,
+                                                             m.poisson_ratio, settings_.convention);
+        std::vector<double> factor(n, 1.0);
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            const SphereClass c = lat.sphere_class(s);
+            if (c != SphereClass::other)
+              factor[s] = class_factors_[static_cast<int>(c)];
+          }
+        // A bond between two classes takes the mean of their factors, a cell that of its corners.
+        auto bond = [&](std::size_t s, int d) { return 0.5 * (factor[s] + factor[s + lat.offset(d)]); };
+        stiffness_->scale_bonds(bond, bond);
+        stiffness_->scale_cells([&](std::size_t c) {
+          double mean = 0;
+          for (std::size_t q : lat.cell_spheres(c))
+            mean += factor[q] / 8;
+          return mean;
+        });
+      }
+    if (settings_.boundary_rule == BoundaryRule::calibrated)
+      {
+        if (settings_.stiffness_model != StiffnessModel::objective || settings_.convention != GeometryConvention::centres)
+          throw InputError("DSEM/boundary rule", "calibrated",
+                           "calibrated only with stiffness model = objective and convention = centres (use cell, uniform "
+                           "or seed otherwise)");
+        // The plate's normal is its thinnest direction.
+        const auto &size = model_.geometry.size;
+        const int axis = size[0] <= size[1] && size[0] <= size[2] ? 0 : (size[1] <= size[2] ? 1 : 2);
+        const unsigned int layers = static_cast<unsigned int>(lat.n()[axis]);
+        if (layers < 3)
+          throw InputError("DSEM/boundary rule", "calibrated",
+                           "a plate of at least 3 sphere layers through its thinnest direction (this one has " +
+                             std::to_string(layers) + "); use cell");
+        const PlateCellProblem plate(layers, lat.spacing(), k, m.young_modulus, m.poisson_ratio);
+        const PlateCellProblem::Factors f = plate.calibrated_layer_factors();
+        layer_factors_.clear();
+        for (const auto &layer : f)
+          layer_factors_.push_back({{layer.edge, layer.diagonal}});
+        // The cubic lattice is the same in every direction: the factors for a plate normal to z
+        // apply to in-plane bonds (no component along the normal) of any thin direction.
+        auto in_plane = [&](std::size_t s, int d) {
+          const auto &e = CubicLattice::directions()[d];
+          if (e[axis] != 0)
+            return 1.0;
+          const auto &layer = f[lat.grid_index(s)[axis]];
+          return CubicLattice::is_diagonal(d) ? layer.diagonal : layer.edge;
+        };
+        stiffness_->scale_bonds(in_plane, in_plane);
       }
   }
 

@@ -75,6 +75,11 @@ namespace dsem
     std::size_t n_broken_bonds() const;
     // Per sphere: broken bonds / bonds it had after lattice creation (0 ... 1).
     std::vector<double> damage() const;
+
+    // Boundary-rule refinements in use: calibrated in-plane factors (edge, diagonal) per layer
+    // across the thinnest direction, and seed class factors (interior, surface, edge, corner).
+    const std::vector<std::array<double, 2>> &layer_factors() const { return layer_factors_; }
+    const std::array<double, 4> &class_factors() const { return class_factors_; }
     std::size_t n_spheres() const { return lattice_->n_spheres(); }
     std::size_t n_dofs() const { return 3 * n_spheres(); }
 
@@ -108,6 +113,7 @@ namespace dsem
     void build_masses();
     void build_constraints();
     void build_loads();
+    void refine_boundary_rule(const SpringConstants &k);
 
     struct PressureSet
     {
@@ -133,6 +139,8 @@ namespace dsem
     std::unique_ptr<PenaltyContact> contact_;
     std::vector<std::uint8_t> initial_bonds_; // per sphere, after cracks
     std::size_t initial_n_bonds_ = 0;
+    std::vector<std::array<double, 2>> layer_factors_; // calibrated rule: (edge, diagonal) per layer
+    std::array<double, 4> class_factors_{{1, 1, 1, 1}}; // seed rule: per sphere class
     std::vector<double> mass_, volume_;
     std::vector<DofConstraint> constraints_;
     std::vector<std::uint8_t> constrained_;
