@@ -33,6 +33,7 @@ add_library(dsem
   contact/PenaltyContact.cpp
   integrators/ExplicitIntegrator.cpp
   io/DsemOutput.cpp
+  io/LatticeProbe.cpp
   lattice/CubicLattice.cpp
   plasticity/J2ReturnMapping.cpp
   plasticity/SpherePlasticity.cpp
