@@ -50,7 +50,7 @@ endif()
 # Extra flags for our own deal.II-free code (dsem/). deal.II targets get deal.II's flags.
 set(DSEMFEM_DSEM_FLAGS -Wall -Wextra -Wpedantic -Wno-maybe-uninitialized)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  list(APPEND DSEMFEM_DSEM_FLAGS -O3)
+  list(APPEND DSEMFEM_DSEM_FLAGS -O3 -fno-math-errno) # sqrt vectorises only without errno
 endif()
 
 # Reduce compile time and memory of deal.II translation units: deal.II's flags carry -g.

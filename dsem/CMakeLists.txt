@@ -24,6 +24,7 @@ target_link_libraries(dsem_base PUBLIC ${HDF5_C_LIBRARIES} MPI::MPI_C nlohmann_j
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(dsem
+  bonds/ElasticRowKernel.cpp
   bonds/InternalForce.cpp
   bonds/LatticeStiffness.cpp
   bonds/TangentStiffness.cpp
@@ -44,4 +45,4 @@ add_library(dsem
 )
 target_include_directories(dsem SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_compile_options(dsem PRIVATE ${DSEMFEM_DSEM_FLAGS})
-target_link_libraries(dsem PUBLIC dsem_base Eigen3::Eigen ${CHOLMOD_LIBRARY})
+target_link_libraries(dsem PUBLIC dsem_base Eigen3::Eigen ${CHOLMOD_LIBRARY} OpenMP::OpenMP_CXX)

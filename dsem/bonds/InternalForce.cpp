@@ -1,6 +1,7 @@
 #include "dsem/bonds/InternalForce.h"
 
 #include "dsem/bonds/CellTerms.h"
+#include "dsem/bonds/ElasticRowKernel.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -152,7 +153,7 @@ namespace dsem
       for (std::size_t s = 0; s < n; ++s)
         for (int d = 0; d < nd; ++d)
           {
-            const std::uint8_t code = codes[nd * s + d];
+            const std::uint8_t code = codes[d * n + s];
             if (!code)
               continue;
             const std::size_t j = s + offset[d];
@@ -242,6 +243,26 @@ namespace dsem
     {
       return fracture ? kernel_for<P, true>(k) : kernel_for<P, false>(k);
     }
+
+    template <bool classic, bool volumetric, bool tangential>
+    double row_kernel(const LatticeStiffness &k, const VectorField &u, VectorField &f, InternalForce::Context *)
+    {
+      return ElasticRowKernel::compute<classic, volumetric, tangential>(k, u, f);
+    }
+
+    InternalForce::Kernel elastic_row_kernel_for(const LatticeStiffness &k)
+    {
+      if (k.model() == StiffnessModel::classic)
+        return &row_kernel<true, false, false>;
+      const bool vol = k.has_cell_volumetric(), tan = k.has_cell_tangential();
+      if (vol && tan)
+        return &row_kernel<false, true, true>;
+      if (vol)
+        return &row_kernel<false, true, false>;
+      if (tan)
+        return &row_kernel<false, false, true>;
+      return &row_kernel<false, false, false>;
+    }
   } // namespace
 
   InternalForce::InternalForce(const LatticeStiffness &stiffness) : stiffness_(stiffness) {}
@@ -258,7 +279,10 @@ namespace dsem
       {
       case PlasticityModel::j2: return kernel_for<Plastic::j2>(stiffness_, features_.fracture);
       case PlasticityModel::spring: return kernel_for<Plastic::spring>(stiffness_, features_.fracture);
-      default: return kernel_for<Plastic::none>(stiffness_, features_.fracture);
+      default:
+        if (!features_.fracture && !features_.reference_kernel)
+          return elastic_row_kernel_for(stiffness_);
+        return kernel_for<Plastic::none>(stiffness_, features_.fracture);
       }
   }
 

@@ -22,7 +22,8 @@ namespace dsem
     struct Features
     {
       PlasticityModel plasticity = PlasticityModel::none;
-      bool fracture = false; // report bonds beyond a critical stretch / plastic strain
+      bool fracture = false;         // report bonds beyond a critical stretch / plastic strain
+      bool reference_kernel = false; // elastic lattices: the plain loop instead of ElasticRowKernel (tests)
     };
 
     // What a force evaluation reads and writes besides u and f.
@@ -56,6 +57,7 @@ namespace dsem
     const LatticeStiffness &stiffness() const { return stiffness_; }
     const Features &features() const { return features_; }
     bool has_features() const { return features_.plasticity != PlasticityModel::none || features_.fracture; }
+    void set_features(const Features &features) { features_ = features; }
 
     using Kernel = double (*)(const LatticeStiffness &, const VectorField &, VectorField &, Context *);
 

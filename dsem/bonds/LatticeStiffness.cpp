@@ -106,8 +106,12 @@ namespace dsem
     CodeBook<std::pair<double, double>> bonds;
     bond_codes_.assign(nd * n_spheres, 0);
     for (std::size_t b = 0; b < kn.size(); ++b)
-      if (lattice_.has_bond(b / nd, static_cast<int>(b % nd)))
-        bond_codes_[b] = bonds.code({kn[b], objective ? 0.0 : ks[b]});
+      {
+        const std::size_t s = b / nd;
+        const int d = static_cast<int>(b % nd);
+        if (lattice_.has_bond(s, d))
+          bond_codes_[d * n_spheres + s] = bonds.code({kn[b], objective ? 0.0 : ks[b]});
+      }
     normal_table_.assign(1, 0.0);
     tangential_table_.assign(1, 0.0);
     for (const auto &key : bonds.keys())

@@ -44,11 +44,11 @@ namespace dsem
     const SpringConstants &interior() const { return interior_; }
     const CubicLattice &lattice() const { return lattice_; }
 
-    double normal(std::size_t s, int d) const { return normal_table_[bond_codes_[CubicLattice::n_directions * s + d]]; }
-    double tangential(std::size_t s, int d) const
-    {
-      return tangential_table_[bond_codes_[CubicLattice::n_directions * s + d]];
-    }
+    // Bond codes are stored direction by direction (code of bond (s, d) at d n + s), so that the
+    // force loops read them contiguously along lattice rows.
+    std::uint8_t code(std::size_t s, int d) const { return bond_codes_[d * lattice_.n_spheres() + s]; }
+    double normal(std::size_t s, int d) const { return normal_table_[code(s, d)]; }
+    double tangential(std::size_t s, int d) const { return tangential_table_[code(s, d)]; }
     double volumetric(std::size_t cell) const { return volumetric_table_[cell_codes_[cell]]; }
     const CellTangential &cell_tangential(std::size_t cell) const { return cell_tangential_table_[cell_codes_[cell]]; }
 

@@ -10,6 +10,8 @@
 
 #include <Eigen/SparseCore>
 
+#include <omp.h>
+
 #include <random>
 
 using namespace dsem;
@@ -168,4 +170,57 @@ TEST(Objectivity, ClassicModelResistsRigidRotations)
   const double kn_L = fx.stiffness.interior().kn_edge * fx.lattice.spacing();
   std::printf("classic springs under a 30 degree rigid rotation: max force %.3g kn L\n", f_max / kn_L);
   EXPECT_GT(f_max, 0.05 * kn_L);
+}
+
+TEST(InternalForce, RowKernelMatchesThePlainLoop)
+{
+  // Every elastic variant, thin and cracked lattices, one and two threads.
+  struct Case
+  {
+    std::array<int, 3> n;
+    StiffnessModel model;
+    double nu;
+    bool cracked;
+  };
+  for (const Case &c : {Case{{{7, 5, 4}}, StiffnessModel::objective, 0.3, false},
+                        Case{{{2, 9, 3}}, StiffnessModel::objective, 0.2, false},
+                        Case{{{11, 3, 2}}, StiffnessModel::classic, 0.2, false},
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.25, true},
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.45, true}})
+    {
+      const double L = 1e-3;
+      CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
+      if (c.cracked) // a slit between x = 3 L and 4 L over half the height
+        lattice.create_bonds([&](std::size_t a, std::size_t b) {
+          const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
+          const bool across = (pa[0] < 3.5 * L) != (pb[0] < 3.5 * L);
+          return !(across && pa[1] < 4 * L && pb[1] < 4 * L);
+        });
+      else
+        lattice.create_bonds();
+      const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, c.model), c.model,
+                                       BoundaryRule::cell);
+      const VectorField u = random_field(lattice.n_spheres(), 2e-5, 3);
+      InternalForce::Features plain_features;
+      plain_features.reference_kernel = true;
+      const InternalForce row(stiffness), plain(stiffness, plain_features);
+      VectorField f_plain(lattice.n_spheres());
+      const double W_plain = plain.compute(u, f_plain);
+      for (int threads : {1, 2})
+        {
+          omp_set_num_threads(threads);
+          VectorField f_row(lattice.n_spheres());
+          const double W_row = row.compute(u, f_row);
+          EXPECT_NEAR(W_row, W_plain, 1e-12 * W_plain);
+          double scale = 0, worst = 0;
+          for (int d = 0; d < 3; ++d)
+            for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+              {
+                scale = std::max(scale, std::abs(f_plain.component(d)[s]));
+                worst = std::max(worst, std::abs(f_plain.component(d)[s] - f_row.component(d)[s]));
+              }
+          EXPECT_LT(worst, 1e-12 * scale) << "threads " << threads;
+        }
+      omp_set_num_threads(1);
+    }
 }
