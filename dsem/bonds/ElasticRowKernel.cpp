@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace dsem
@@ -95,12 +96,18 @@ namespace dsem
           const std::uint8_t *c = codes + d * N + row;
           const double *ax = ux + row, *ay = uy + row, *az = uz + row;
           const double *bx = ux + row + off, *by = uy + row + off, *bz = uz + row + off;
-          auto bond = [&](int i, double &gx, double &gy, double &gz) -> double {
-            const double kn = kn_table[c[i]];
+          // Interior rows have one stiffness code throughout: then no table lookup per bond.
+          bool uniform = true;
+          for (int i = 1; i < count && uniform; ++i)
+            uniform = c[i] == c[0];
+          const double kn_row = kn_table[c[0]], ks_row = ks_table[c[0]];
+          // Force on the first sphere of bond i (towards the second when stretched), energy.
+          auto bond = [&](auto uniform_row, int i, double &gx, double &gy, double &gz) -> double {
+            const double kn = decltype(uniform_row)::value ? kn_row : kn_table[c[i]];
             const double dx = bx[i] - ax[i], dy = by[i] - ay[i], dz = bz[i] - az[i];
             if constexpr (classic)
               {
-                const double ks = ks_table[c[i]];
+                const double ks = decltype(uniform_row)::value ? ks_row : ks_table[c[i]];
                 const double dn = n0 * dx + n1 * dy + n2 * dz;
                 const double tx = dx - dn * n0, ty = dy - dn * n1, tz = dz - dn * n2;
                 gx = kn * dn * n0 + ks * tx, gy = kn * dn * n1 + ks * ty, gz = kn * dn * n2 + ks * tz;
@@ -108,43 +115,52 @@ namespace dsem
               }
             else
               {
+                // elongation = (|X + du|^2 - l0^2) / (l + l0) without cancellation; one division
+                // serves both the elongation and the force scale kn elongation / l.
                 const double qx = X0 + dx, qy = X1 + dy, qz = X2 + dz;
                 const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
-                const double elongation =
-                  (2 * (X0 * dx + X1 * dy + X2 * dz) + dx * dx + dy * dy + dz * dz) / (length + l0);
-                const double scale = kn * elongation / length;
+                const double numerator = 2 * (X0 * dx + X1 * dy + X2 * dz) + dx * dx + dy * dy + dz * dz;
+                const double r = 1.0 / (length * (length + l0));
+                const double scale = kn * numerator * r;
+                const double elongation = numerator * length * r;
                 gx = scale * qx, gy = scale * qy, gz = scale * qz;
                 return 0.5 * kn * elongation * elongation;
               }
           };
           double *sx = fx + row, *sy = fy + row, *sz = fz + row;
           double *tx = fx + row + off, *ty = fy + row + off, *tz = fz + row + off;
-          if (e[1] == 0 && e[2] == 0)
-            {
-              // Bonds along the row: i and i + 1 both get written, so through a buffer.
-              double *g = buffers.get(3, nx);
-              double *gx = g, *gy = g + nx, *gz = g + 2 * nx;
+          auto row_loop = [&](auto uniform_row) {
+            if (e[1] == 0 && e[2] == 0)
+              {
+                // Bonds along the row: i and i + 1 both get written, so through a buffer.
+                double *g = buffers.get(3, nx);
+                double *gx = g, *gy = g + nx, *gz = g + 2 * nx;
 #pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
-                energy += bond(i, gx[i], gy[i], gz[i]);
+                for (int i = 0; i < count; ++i)
+                  energy += bond(uniform_row, i, gx[i], gy[i], gz[i]);
 #pragma omp simd
-              for (int i = 0; i < count; ++i)
-                sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
+                for (int i = 0; i < count; ++i)
+                  sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
 #pragma omp simd
-              for (int i = 0; i < count; ++i)
-                tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
-            }
+                for (int i = 0; i < count; ++i)
+                  tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
+              }
+            else
+              {
+#pragma omp simd reduction(+ : energy)
+                for (int i = 0; i < count; ++i)
+                  {
+                    double gx, gy, gz;
+                    energy += bond(uniform_row, i, gx, gy, gz);
+                    sx[i] += gx, sy[i] += gy, sz[i] += gz;
+                    tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
+                  }
+              }
+          };
+          if (uniform)
+            row_loop(std::true_type{});
           else
-            {
-#pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
-                {
-                  double gx, gy, gz;
-                  energy += bond(i, gx, gy, gz);
-                  sx[i] += gx, sy[i] += gy, sz[i] += gz;
-                  tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
-                }
-            }
+            row_loop(std::false_type{});
         }
       return energy;
     });
@@ -167,57 +183,88 @@ namespace dsem
             {
               // Volumetric cells written out so that the loop vectorises: G from the corner
               // sums, theta = det(I + G) - 1 without cancellation, P = K theta cof(I + G).
-              double *f0 = g, *stride = g; // corner a, component c at g[(3 a + c) nx + i]
-              (void)f0, (void)stride;
+              // Buffer layout: corner a, component c at g[(3 a + c) nx + i].
+              const std::uint8_t *cc_row = cell_codes + row;
+              bool uniform = true;
+              for (int i = 1; i < count && uniform; ++i)
+                uniform = cc_row[i] == cc_row[0];
+              const double K_row = vol_table[cc_row[0]];
+              // Rows of the 8 corners (lower in x; the upper corner of cell i is i + 1) and
+              // their forces, as plain pointers so that the loop keeps them in registers.
+              const double *x0 = ux + yz[0], *x2 = ux + yz[1], *x4 = ux + yz[2], *x6 = ux + yz[3];
+              const double *y0 = uy + yz[0], *y2 = uy + yz[1], *y4 = uy + yz[2], *y6 = uy + yz[3];
+              const double *z0 = uz + yz[0], *z2 = uz + yz[1], *z4 = uz + yz[2], *z6 = uz + yz[3];
+              double *fx0 = fx + yz[0], *fx2 = fx + yz[1], *fx4 = fx + yz[2], *fx6 = fx + yz[3];
+              double *fy0 = fy + yz[0], *fy2 = fy + yz[1], *fy4 = fy + yz[2], *fy6 = fy + yz[3];
+              double *fz0 = fz + yz[0], *fz2 = fz + yz[1], *fz4 = fz + yz[2], *fz6 = fz + yz[3];
+              double *const gx1 = g + 3 * nx, *const gx3 = g + 9 * nx, *const gx5 = g + 15 * nx, *const gx7 = g + 21 * nx;
+              double *const gy1 = gx1 + nx, *const gy3 = gx3 + nx, *const gy5 = gx5 + nx, *const gy7 = gx7 + nx;
+              double *const gz1 = gy1 + nx, *const gz3 = gy3 + nx, *const gz5 = gy5 + nx, *const gz7 = gy7 + nx;
+              auto cell_loop = [&](auto uniform_row) {
 #pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
+                for (int i = 0; i < count; ++i)
+                  {
+                    const double K = decltype(uniform_row)::value ? K_row : vol_table[cc_row[i]];
+                    // G[c][J] = sum over corners of u_c s_J / (4 L).
+                    auto gradient = [&](const double *r0, const double *r2, const double *r4, const double *r6,
+                                        double &g0, double &g1, double &g2) {
+                      const double u0 = r0[i], u1 = r0[i + 1], u2 = r2[i], u3 = r2[i + 1], u4 = r4[i], u5 = r4[i + 1],
+                                   u6 = r6[i], u7 = r6[i + 1];
+                      g0 = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
+                      g1 = (u2 + u3 + u6 + u7 - u0 - u1 - u4 - u5) * inv_4L;
+                      g2 = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
+                    };
+                    double G00, G01, G02, G10, G11, G12, G20, G21, G22;
+                    gradient(x0, x2, x4, x6, G00, G01, G02);
+                    gradient(y0, y2, y4, y6, G10, G11, G12);
+                    gradient(z0, z2, z4, z6, G20, G21, G22);
+                    const double trace = G00 + G11 + G22;
+                    const double trace_square =
+                      G00 * G00 + G11 * G11 + G22 * G22 + 2 * (G01 * G10 + G02 * G20 + G12 * G21);
+                    const double det = G00 * (G11 * G22 - G12 * G21) - G01 * (G10 * G22 - G12 * G20) +
+                                       G02 * (G10 * G21 - G11 * G20);
+                    const double theta = trace + 0.5 * (trace * trace - trace_square) + det;
+                    const double F00 = 1 + G00, F11 = 1 + G11, F22 = 1 + G22;
+                    const double scale = K * theta * inv_4L;
+                    // c_iJ = K theta cof(F)_iJ / (4 L); the force on corner a is -(c_i . s_a).
+                    const double c00 = scale * (F11 * F22 - G12 * G21), c01 = scale * (G12 * G20 - G10 * F22),
+                                 c02 = scale * (G10 * G21 - F11 * G20);
+                    const double c10 = scale * (G02 * G21 - G01 * F22), c11 = scale * (F00 * F22 - G02 * G20),
+                                 c12 = scale * (G01 * G20 - F00 * G21);
+                    const double c20 = scale * (G01 * G12 - G02 * F11), c21 = scale * (G02 * G10 - F00 * G12),
+                                 c22 = scale * (F00 * F11 - G01 * G10);
+                    energy += 0.5 * K * theta * theta;
+                    // x-lower corners (a even) are written directly (no other cell of this row
+                    // writes sphere i there); x-upper corners go through the buffer.
+                    auto corners = [&](double a, double b, double e, double *f0, double *f2, double *f4, double *f6,
+                                       double *g1, double *g3, double *g5, double *g7) {
+                      f0[i] += a + b + e;
+                      f2[i] += a - b + e;
+                      f4[i] += a + b - e;
+                      f6[i] += a - b - e;
+                      g1[i] = -a + b + e;
+                      g3[i] = -a - b + e;
+                      g5[i] = -a + b - e;
+                      g7[i] = -a - b - e;
+                    };
+                    corners(c00, c01, c02, fx0, fx2, fx4, fx6, gx1, gx3, gx5, gx7);
+                    corners(c10, c11, c12, fy0, fy2, fy4, fy6, gy1, gy3, gy5, gy7);
+                    corners(c20, c21, c22, fz0, fz2, fz4, fz6, gz1, gz3, gz5, gz7);
+                  }
+              };
+              if (uniform)
+                cell_loop(std::true_type{});
+              else
+                cell_loop(std::false_type{});
+              for (int pair = 0; pair < 4; ++pair)
                 {
-                  const double K = vol_table[cell_codes[row + i]];
-                  const std::size_t q0 = yz[0] + i, q2 = yz[1] + i, q4 = yz[2] + i, q6 = yz[3] + i;
-                  double G[3][3];
-                  const double *comp[3] = {ux, uy, uz};
-                  for (int c = 0; c < 3; ++c)
-                    {
-                      const double *v = comp[c];
-                      const double u0 = v[q0], u1 = v[q0 + 1], u2 = v[q2], u3 = v[q2 + 1], u4 = v[q4], u5 = v[q4 + 1],
-                                   u6 = v[q6], u7 = v[q6 + 1];
-                      G[c][0] = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
-                      G[c][1] = (u2 + u3 + u6 + u7 - u0 - u1 - u4 - u5) * inv_4L;
-                      G[c][2] = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
-                    }
-                  const double trace = G[0][0] + G[1][1] + G[2][2];
-                  const double trace_square = G[0][0] * G[0][0] + G[1][1] * G[1][1] + G[2][2] * G[2][2] +
-                                              2 * (G[0][1] * G[1][0] + G[0][2] * G[2][0] + G[1][2] * G[2][1]);
-                  const double det = G[0][0] * (G[1][1] * G[2][2] - G[1][2] * G[2][1]) -
-                                     G[0][1] * (G[1][0] * G[2][2] - G[1][2] * G[2][0]) +
-                                     G[0][2] * (G[1][0] * G[2][1] - G[1][1] * G[2][0]);
-                  const double theta = trace + 0.5 * (trace * trace - trace_square) + det;
-                  const double F00 = 1 + G[0][0], F11 = 1 + G[1][1], F22 = 1 + G[2][2];
-                  const double F01 = G[0][1], F02 = G[0][2], F10 = G[1][0], F12 = G[1][2], F20 = G[2][0], F21 = G[2][1];
-                  const double scale = K * theta * inv_4L;
-                  // cof(F) scaled: c[i][J] = K theta cof(F)_iJ / (4 L).
-                  const double c00 = scale * (F11 * F22 - F12 * F21), c01 = scale * (F12 * F20 - F10 * F22),
-                               c02 = scale * (F10 * F21 - F11 * F20);
-                  const double c10 = scale * (F02 * F21 - F01 * F22), c11 = scale * (F00 * F22 - F02 * F20),
-                               c12 = scale * (F01 * F20 - F00 * F21);
-                  const double c20 = scale * (F01 * F12 - F02 * F11), c21 = scale * (F02 * F10 - F00 * F12),
-                               c22 = scale * (F00 * F11 - F01 * F10);
-                  energy += 0.5 * K * theta * theta;
-                  // f_a = -(s_a0 c_0 + s_a1 c_1 + s_a2 c_2) per component.
-                  const double cc[3][3] = {{c00, c01, c02}, {c10, c11, c12}, {c20, c21, c22}};
-                  for (int c = 0; c < 3; ++c)
-                    {
-                      const double a = cc[c][0], b = cc[c][1], e = cc[c][2];
-                      g[(3 * 0 + c) * nx + i] = a + b + e;
-                      g[(3 * 1 + c) * nx + i] = -a + b + e;
-                      g[(3 * 2 + c) * nx + i] = a - b + e;
-                      g[(3 * 3 + c) * nx + i] = -a - b + e;
-                      g[(3 * 4 + c) * nx + i] = a + b - e;
-                      g[(3 * 5 + c) * nx + i] = -a + b - e;
-                      g[(3 * 6 + c) * nx + i] = a - b - e;
-                      g[(3 * 7 + c) * nx + i] = -a - b - e;
-                    }
+                  const double *upper = g + (3 * (2 * pair + 1)) * nx;
+                  double *rx = fx + yz[pair], *ry = fy + yz[pair], *rz = fz + yz[pair];
+#pragma omp simd
+                  for (int i = 0; i < count; ++i)
+                    rx[i + 1] += upper[i], ry[i + 1] += upper[nx + i], rz[i + 1] += upper[2 * nx + i];
                 }
+              return energy;
             }
           else
             for (int i = 0; i < count; ++i)

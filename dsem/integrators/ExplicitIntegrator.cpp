@@ -23,17 +23,22 @@ namespace dsem
   } // namespace
 
   ExplicitIntegrator::ExplicitIntegrator(DsemSystem &system, double time_step, Damping damping)
-    : system_(system), dt_(time_step), damping_(damping), committed_(system.initial_state()), trial_(committed_)
+    : system_(system), dt_(time_step), damping_(damping), has_loads_(system.has_loads())
+    , keeps_old_force_(damping == Damping::adaptive ||
+                       (damping == Damping::rayleigh && system.settings().rayleigh_beta > 0))
+    , committed_(system.initial_state()), trial_(committed_)
   {
     const std::size_t n = system.n_spheres();
-    u_.resize(n), v_.resize(n), f_int_.resize(n), f_ext_.resize(n), reaction_.resize(n), f_int_old_.resize(n);
-    v_previous_.resize(n);
+    u_.resize(n), v_.resize(n), f_int_.resize(n);
+    if (has_loads_)
+      f_ext_.resize(n);
+    if (keeps_old_force_)
+      f_int_old_.resize(n);
     inv_mass_.resize(n);
     for (std::size_t s = 0; s < n; ++s)
       inv_mass_[s] = 1.0 / system.mass()[s];
-    free_.assign(system.n_dofs(), 1);
-    for (const auto &c : system.constraints())
-      free_[c.dof] = 0;
+    reaction_.assign(system.constraints().size(), 0.0);
+    v_constrained_old_.assign(system.constraints().size(), 0.0);
   }
 
   void ExplicitIntegrator::initialize(double t0, const VectorField &u0, const VectorField &v0)
@@ -42,24 +47,31 @@ namespace dsem
     n_steps_ = 0;
     const std::size_t n = system_.n_spheres();
     const std::vector<double> &m = system_.mass();
+    const std::vector<std::uint8_t> &constrained = system_.constrained_flags();
     u_ = u0.size() == n ? u0 : VectorField(n);
-    const VectorField v_start = v0.size() == n ? v0 : VectorField(n);
+    v_ = v0.size() == n ? v0 : VectorField(n);
     committed_ = trial_ = system_.initial_state();
     n_broken_ = 0;
     max_overlap_ = 0;
     system_.apply_displacement_constraints(load_time(), u_);
     compute_forces();
-    f_int_old_ = f_int_;
+    if (keeps_old_force_)
+      f_int_old_ = f_int_;
     // v(-1/2) = v0 - dt/2 a0, so that the first kick gives v(1/2) = v0 + dt/2 a0.
-    v_previous_ = v_start;
     double kinetic = 0;
     for (int d = 0; d < 3; ++d)
       for (std::size_t s = 0; s < n; ++s)
         {
-          kinetic += 0.5 * m[s] * v_start.component(d)[s] * v_start.component(d)[s];
-          if (free_[3 * s + d])
-            v_previous_.component(d)[s] -= 0.5 * dt_ * (f_int_.component(d)[s] + f_ext_.component(d)[s]) * inv_mass_[s];
+          double &v = v_.component(d)[s];
+          kinetic += 0.5 * m[s] * v * v;
+          if (!constrained[3 * s + d])
+            v -= 0.5 * dt_ * (f_int_.component(d)[s] + external(d, s)) * inv_mass_[s];
         }
+    for (std::size_t c = 0; c < system_.constraints().size(); ++c)
+      {
+        const std::size_t dof = system_.constraints()[c].dof;
+        v_constrained_old_[c] = v_.component(dof % 3)[dof / 3];
+      }
     const double strain = energies_.strain;
     energies_ = EnergyBalance{};
     energies_.strain = strain;
@@ -76,22 +88,34 @@ namespace dsem
   {
     frozen_ = true;
     load_time_ = load_time;
-    const VectorField before = u_, reaction_before = reaction_, external_before = f_ext_;
+    const VectorField before = u_;
+    const std::vector<double> reaction_before = reaction_;
+    std::vector<double> external_before(system_.constraints().size());
+    for (std::size_t c = 0; c < external_before.size(); ++c)
+      {
+        const std::size_t dof = system_.constraints()[c].dof;
+        external_before[c] = external(dof % 3, dof / 3);
+      }
     system_.apply_displacement_constraints(load_time_, u_);
     for (const auto &c : system_.constraints())
-      v_.component(c.dof % 3)[c.dof / 3] = v_previous_.component(c.dof % 3)[c.dof / 3] = 0.0;
+      v_.component(c.dof % 3)[c.dof / 3] = 0.0;
     compute_forces();
-    // Replace the last kick by one with the new loads, and account for the supports' move.
-    energies_.dissipated -= last_dissipation_;
-    kick();
-    double work = 0;
-    for (const auto &c : system_.constraints())
+    // Relaxation resumes from the current half-step velocity; the supports are at rest, so their
+    // reactions are the static ones. Account for the work of their move.
+    for (std::size_t c = 0; c < system_.constraints().size(); ++c)
       {
-        const int d = c.dof % 3;
-        const std::size_t s = c.dof / 3;
+        const std::size_t dof = system_.constraints()[c].dof;
+        reaction_[c] = -f_int_.component(dof % 3)[dof / 3] - external(dof % 3, dof / 3);
+        v_constrained_old_[c] = 0.0;
+      }
+    double work = 0;
+    for (std::size_t c = 0; c < system_.constraints().size(); ++c)
+      {
+        const std::size_t dof = system_.constraints()[c].dof;
+        const int d = dof % 3;
+        const std::size_t s = dof / 3;
         const double du = u_.component(d)[s] - before.component(d)[s];
-        work += 0.5 * (reaction_before.component(d)[s] + external_before.component(d)[s] + reaction_.component(d)[s] +
-                       f_ext_.component(d)[s]) * du;
+        work += 0.5 * (reaction_before[c] + external_before[c] + reaction_[c] + external(d, s)) * du;
       }
     energies_.external_work += work;
     energies_.energy_in += std::abs(work);
@@ -122,14 +146,75 @@ namespace dsem
     energies_.strain = r.strain_energy;
     contact_ = r.contact;
     max_overlap_ = std::max(max_overlap_, r.contact.max_overlap);
-    system_.external_force(load_time(), f_ext_);
+    if (has_loads_)
+      system_.external_force(load_time(), f_ext_);
   }
 
-  void ExplicitIntegrator::kick()
+  template <Damping damping>
+  void ExplicitIntegrator::kick_free(double c_adaptive, double &dissipation, double &kinetic, double &kinetic_staggered,
+                                     double &work)
   {
     const std::size_t n = system_.n_spheres();
-    const std::vector<double> &m = system_.mass();
+    const double *m = system_.mass().data();
+    const double *inv_m = inv_mass_.data();
+    const std::uint8_t *constrained = system_.constrained_flags().data();
     const DsemSettings &settings = system_.settings();
+    const double dt = dt_, alpha = settings.rayleigh_alpha, beta = settings.rayleigh_beta;
+    const double cundall = settings.cundall_alpha;
+    for (int d = 0; d < 3; ++d)
+      {
+        double *v = v_.component(d).data();
+        const double *fi = f_int_.component(d).data();
+        const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
+        const double *fo = keeps_old_force_ ? f_int_old_.component(d).data() : nullptr;
+        double diss = 0, ke = 0, kes = 0, w = 0;
+#pragma omp parallel for simd schedule(static) reduction(+ : diss, ke, kes, w)
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            const double v_minus = v[s];
+            const double external = fe ? fe[s] : 0.0;
+            double F = fi[s] + external;
+            double v_plus;
+            if constexpr (damping == Damping::none)
+              v_plus = v_minus + dt * F * inv_m[s];
+            else if constexpr (damping == Damping::rayleigh)
+              {
+                // beta K v ~ -(f_int(n) - f_int(n-1)) / dt; alpha M v implicit at the mid-step.
+                const double f_beta = fo ? beta * (fi[s] - fo[s]) / dt : 0.0;
+                F += f_beta;
+                v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_m[s]) / (1 + 0.5 * alpha * dt);
+                const double v_mid = 0.5 * (v_minus + v_plus);
+                diss += constrained[3 * s + d] ? 0.0 : dt * (alpha * m[s] * v_mid * v_mid - f_beta * v_mid);
+              }
+            else if constexpr (damping == Damping::cundall)
+              {
+                const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
+                const double f_damp = -cundall * std::abs(F) * sign;
+                v_plus = v_minus + dt * (F + f_damp) * inv_m[s];
+                diss -= constrained[3 * s + d] ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
+              }
+            else
+              {
+                v_plus = ((2 - c_adaptive * dt) * v_minus + 2 * dt * F * inv_m[s]) / (2 + c_adaptive * dt);
+                const double v_mid = 0.5 * (v_minus + v_plus);
+                diss += constrained[3 * s + d] ? 0.0 : dt * c_adaptive * m[s] * v_mid * v_mid;
+              }
+            // The new loads' half of the trapezoid work over the increment dt v(n+1/2).
+            w += 0.5 * external * dt * v_minus;
+            if (constrained[3 * s + d])
+              v_plus = v_minus; // set by the constraint pass
+            const double mean = 0.5 * (v_minus + v_plus);
+            ke += 0.5 * m[s] * mean * mean;
+            kes += 0.5 * m[s] * v_minus * v_plus;
+            v[s] = v_plus;
+          }
+        dissipation += diss, kinetic += ke, kinetic_staggered += kes, work += w;
+      }
+  }
+
+  double ExplicitIntegrator::kick()
+  {
+    const std::vector<double> &m = system_.mass();
     const double dt = dt_;
 
     // Adaptive dynamic relaxation: damping from the current local stiffness estimate
@@ -137,13 +222,14 @@ namespace dsem
     double c_adaptive = 0;
     if (damping_ == Damping::adaptive)
       {
+        const std::vector<std::uint8_t> &constrained = system_.constrained_flags();
         double numerator = 0, denominator = 0;
         for (int d = 0; d < 3; ++d)
-          for (std::size_t s = 0; s < n; ++s)
+          for (std::size_t s = 0; s < system_.n_spheres(); ++s)
             {
               const double u = u_.component(d)[s];
-              const double v = v_previous_.component(d)[s];
-              if (!free_[3 * s + d] || v == 0.0)
+              const double v = v_.component(d)[s];
+              if (constrained[3 * s + d] || v == 0.0)
                 continue;
               const double k = -(f_int_.component(d)[s] - f_int_old_.component(d)[s]) * inv_mass_[s] / (dt * v);
               numerator += u * u * k;
@@ -153,129 +239,102 @@ namespace dsem
           c_adaptive = std::min(2.0 * std::sqrt(numerator / denominator), 1.9 / dt);
       }
 
-    double dissipation = 0;
-    const double alpha = settings.rayleigh_alpha, beta = settings.rayleigh_beta;
-    const double cundall = settings.cundall_alpha;
-    for (int d = 0; d < 3; ++d)
+    double dissipation = 0, kinetic = 0, kinetic_staggered = 0, work = 0;
+    switch (damping_)
       {
-        std::vector<double> &v = v_.component(d);
-        const std::vector<double> &v_old = v_previous_.component(d);
-        const std::vector<double> &fi = f_int_.component(d), &fe = f_ext_.component(d),
-                                  &fi_old = f_int_old_.component(d);
-        for (std::size_t s = 0; s < n; ++s)
-          {
-            if (!free_[3 * s + d])
-              continue; // set below from the constraint
-            const double v_minus = v_old[s];
-            double F = fi[s] + fe[s];
-            double v_plus = v_minus;
-            switch (damping_)
-              {
-              case Damping::none:
-                v_plus = v_minus + dt * F * inv_mass_[s];
-                break;
-              case Damping::rayleigh:
-                {
-                  // beta K v ~ -(f_int(n) - f_int(n-1)) / dt; alpha M v implicit at the mid-step.
-                  const double f_beta = beta * (fi[s] - fi_old[s]) / dt;
-                  F += f_beta;
-                  v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_mass_[s]) / (1 + 0.5 * alpha * dt);
-                  const double v_mid = 0.5 * (v_minus + v_plus);
-                  dissipation += dt * (alpha * m[s] * v_mid * v_mid - f_beta * v_mid);
-                  break;
-                }
-              case Damping::cundall:
-                {
-                  const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
-                  const double f_damp = -cundall * std::abs(F) * sign;
-                  v_plus = v_minus + dt * (F + f_damp) * inv_mass_[s];
-                  dissipation -= dt * f_damp * 0.5 * (v_minus + v_plus);
-                  break;
-                }
-              case Damping::adaptive:
-                {
-                  v_plus = ((2 - c_adaptive * dt) * v_minus + 2 * dt * F * inv_mass_[s]) / (2 + c_adaptive * dt);
-                  const double v_mid = 0.5 * (v_minus + v_plus);
-                  dissipation += dt * c_adaptive * m[s] * v_mid * v_mid;
-                  break;
-                }
-              }
-            v[s] = v_plus;
-          }
+      case Damping::none: kick_free<Damping::none>(c_adaptive, dissipation, kinetic, kinetic_staggered, work); break;
+      case Damping::rayleigh:
+        kick_free<Damping::rayleigh>(c_adaptive, dissipation, kinetic, kinetic_staggered, work);
+        break;
+      case Damping::cundall:
+        kick_free<Damping::cundall>(c_adaptive, dissipation, kinetic, kinetic_staggered, work);
+        break;
+      case Damping::adaptive:
+        kick_free<Damping::adaptive>(c_adaptive, dissipation, kinetic, kinetic_staggered, work);
+        break;
       }
+
     // Constrained components follow their prescription over the coming step; their reactions
     // (force of the support on the body) include the inertia of the prescribed motion.
     const double t_next = load_time() + (frozen_ ? 0.0 : dt);
-    for (const auto &c : system_.constraints())
+    const auto &constraints = system_.constraints();
+    for (std::size_t c = 0; c < constraints.size(); ++c)
       {
-        const int d = c.dof % 3;
-        const std::size_t s = c.dof / 3;
+        const auto &k = constraints[c];
+        const int d = k.dof % 3;
+        const std::size_t s = k.dof / 3;
         double &v = v_.component(d)[s];
-        if (c.type == Constraint::Type::velocity)
-          v = (*c.value)(load_time() + 0.5 * dt);
-        else
-          v = ((c.value ? (*c.value)(t_next) : 0.0) - u_.component(d)[s]) / dt;
+        const double v_minus = v; // the free pass left it unchanged
         if (frozen_)
           v = 0.0;
-        const double acceleration = (v - v_previous_.component(d)[s]) / dt;
-        reaction_.component(d)[s] = m[s] * acceleration - f_int_.component(d)[s] - f_ext_.component(d)[s];
+        else if (k.type == Constraint::Type::velocity)
+          v = (*k.value)(load_time() + 0.5 * dt);
+        else
+          v = ((k.value ? (*k.value)(t_next) : 0.0) - u_.component(d)[s]) / dt;
+        const double acceleration = (v - v_constrained_old_[c]) / dt;
+        reaction_[c] = m[s] * acceleration - f_int_.component(d)[s] - external(d, s);
+        v_constrained_old_[c] = v;
+        // The free pass counted this component with v(n+1/2) = v(n-1/2); correct it.
+        const double mean = 0.5 * (v_minus + v);
+        kinetic += 0.5 * m[s] * (mean * mean - v_minus * v_minus);
+        kinetic_staggered += 0.5 * m[s] * (v_minus * v - v_minus * v_minus);
+        work += 0.5 * reaction_[c] * dt * v_minus;
       }
-    double kinetic = 0, kinetic_staggered = 0, kinetic_free = 0;
-    for (int d = 0; d < 3; ++d)
+    double kinetic_constrained = 0;
+    for (const auto &k : constraints)
       {
-        const std::vector<double> &v = v_.component(d), &v_old = v_previous_.component(d);
-        for (std::size_t s = 0; s < n; ++s)
-          {
-            const double mean = 0.5 * (v[s] + v_old[s]);
-            const double k = 0.5 * m[s] * mean * mean;
-            kinetic += k;
-            kinetic_free += free_[3 * s + d] ? k : 0.0;
-            kinetic_staggered += 0.5 * m[s] * v[s] * v_old[s];
-          }
+        // Kinetic energy of prescribed motion is not the lattice's own (instability check).
+        const double v = v_.component(k.dof % 3)[k.dof / 3];
+        kinetic_constrained += 0.5 * m[k.dof / 3] * v * v;
       }
     energies_.kinetic = kinetic;
     energies_.kinetic_staggered = kinetic_staggered;
-    kinetic_free_ = kinetic_free;
+    kinetic_free_ = std::max(0.0, kinetic - kinetic_constrained);
     energies_.dissipated += dissipation;
     last_dissipation_ = dissipation;
+    return work;
   }
 
   void ExplicitIntegrator::step()
   {
     const std::size_t n = system_.n_spheres();
     const double dt = dt_;
-    const VectorField f_ext_old = f_ext_, reaction_old = reaction_;
-    // Drift with v(n+1/2), forces at n+1, kick to v(n+3/2).
-    v_previous_ = v_;
-    for (int d = 0; d < 3; ++d)
-      {
-        std::vector<double> &u = u_.component(d);
-        const std::vector<double> &v = v_.component(d);
-        for (std::size_t s = 0; s < n; ++s)
-          u[s] += dt * v[s];
-      }
-    f_int_old_ = f_int_;
-    time_ += dt;
-    compute_forces();
-    kick();
-    // Work of loads and supports over the step (trapezoid).
+    // Drift with v(n+1/2); the old loads' and reactions' half of the trapezoid work.
     double work = 0;
     for (int d = 0; d < 3; ++d)
       {
-        const std::vector<double> &v = v_previous_.component(d);
-        const std::vector<double> &fe = f_ext_.component(d), &fe_old = f_ext_old.component(d);
-        const std::vector<double> &r = reaction_.component(d), &r_old = reaction_old.component(d);
-        for (std::size_t s = 0; s < n; ++s)
+        double *u = u_.component(d).data();
+        const double *v = v_.component(d).data();
+        const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
+        double w = 0;
+        if (fe)
           {
-            const double du = dt * v[s];
-            if (du == 0.0)
-              continue;
-            double f = fe[s] + fe_old[s];
-            if (!free_[3 * s + d])
-              f += r[s] + r_old[s];
-            work += 0.5 * f * du;
+#pragma omp parallel for simd schedule(static) reduction(+ : w)
+            for (std::size_t s = 0; s < n; ++s)
+              {
+                u[s] += dt * v[s];
+                w += 0.5 * fe[s] * dt * v[s];
+              }
           }
+        else
+          {
+#pragma omp parallel for simd schedule(static)
+            for (std::size_t s = 0; s < n; ++s)
+              u[s] += dt * v[s];
+          }
+        work += w;
       }
+    const auto &constraints = system_.constraints();
+    for (std::size_t c = 0; c < constraints.size(); ++c)
+      {
+        const std::size_t dof = constraints[c].dof;
+        work += 0.5 * reaction_[c] * dt * v_.component(dof % 3)[dof / 3];
+      }
+    if (keeps_old_force_)
+      f_int_old_ = f_int_;
+    time_ += dt;
+    compute_forces();
+    work += kick();
     energies_.external_work += work;
     energies_.energy_in += std::abs(work);
     energies_.peak_strain = std::max(energies_.peak_strain, energies_.strain);
@@ -326,30 +385,37 @@ namespace dsem
   VectorField ExplicitIntegrator::velocity() const
   {
     VectorField v = v_;
+    const std::vector<std::uint8_t> &constrained = system_.constrained_flags();
     for (int d = 0; d < 3; ++d)
       for (std::size_t s = 0; s < system_.n_spheres(); ++s)
-        v.component(d)[s] = 0.5 * (v_.component(d)[s] + v_previous_.component(d)[s]);
+        if (!constrained[3 * s + d])
+          v.component(d)[s] -= 0.5 * dt_ * (f_int_.component(d)[s] + external(d, s)) * inv_mass_[s];
     return v;
   }
 
   std::array<double, 3> ExplicitIntegrator::reaction(const std::vector<std::size_t> &spheres) const
   {
+    // Reactions are stored per constraint; sum those of the given spheres.
     std::array<double, 3> r{{0, 0, 0}};
+    std::vector<char> wanted(system_.n_spheres(), 0);
     for (std::size_t s : spheres)
-      for (int d = 0; d < 3; ++d)
-        if (!free_[3 * s + d])
-          r[d] += reaction_.component(d)[s];
+      wanted[s] = 1;
+    const auto &constraints = system_.constraints();
+    for (std::size_t c = 0; c < constraints.size(); ++c)
+      if (wanted[constraints[c].dof / 3])
+        r[constraints[c].dof % 3] += reaction_[c];
     return r;
   }
 
   double ExplicitIntegrator::residual_norm() const
   {
     double sum = 0;
+    const std::vector<std::uint8_t> &constrained = system_.constrained_flags();
     for (int d = 0; d < 3; ++d)
       for (std::size_t s = 0; s < system_.n_spheres(); ++s)
-        if (free_[3 * s + d])
+        if (!constrained[3 * s + d])
           {
-            const double F = f_int_.component(d)[s] + f_ext_.component(d)[s];
+            const double F = f_int_.component(d)[s] + external(d, s);
             sum += F * F;
           }
     return std::sqrt(sum);
@@ -358,13 +424,15 @@ namespace dsem
   double ExplicitIntegrator::force_scale() const
   {
     double applied = 0, supports = 0;
+    const std::vector<std::uint8_t> &constrained = system_.constrained_flags();
     for (int d = 0; d < 3; ++d)
       for (std::size_t s = 0; s < system_.n_spheres(); ++s)
         {
-          applied += f_ext_.component(d)[s] * f_ext_.component(d)[s];
-          if (!free_[3 * s + d])
+          const double fe = external(d, s);
+          applied += fe * fe;
+          if (constrained[3 * s + d])
             {
-              const double r = -(f_int_.component(d)[s] + f_ext_.component(d)[s]);
+              const double r = -(f_int_.component(d)[s] + fe);
               supports += r * r;
             }
         }

@@ -5,6 +5,11 @@
 // throws dsem::RunFailure naming the step, the sphere and a suggested time step. Plastic state is
 // committed every step; bonds that meet the fracture criterion break at the end of the step that
 // reached it (the energy they held counts as dissipated).
+//
+// Memory and passes are kept to what a scene needs: displacement, velocity and internal force
+// always; the external force only when the scene has loads; the previous internal force only for
+// stiffness-proportional or adaptive damping. A step is one drift pass, the force evaluation and
+// one kick pass; supports and their reactions are handled on their own (few) components.
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -37,10 +42,9 @@ namespace dsem
     std::size_t n_steps() const { return n_steps_; }
     const VectorField &displacement() const { return u_; }
     const VectorField &half_step_velocity() const { return v_; }
-    // Velocity at the current integer step (mean of the neighbouring half steps).
+    // Velocity at the current integer step: v(n) = v(n+1/2) - dt/2 a(n) on free components.
     VectorField velocity() const;
     const VectorField &internal_force() const { return f_int_; }
-    const VectorField &external_force() const { return f_ext_; }
     const EnergyBalance &energies() const { return energies_; }
     const LatticeState &state() const { return committed_; }
     // Plastic work and fracture energy since the start (both also in energies().dissipated).
@@ -59,26 +63,33 @@ namespace dsem
 
   private:
     double load_time() const { return frozen_ ? load_time_ : time_; }
+    double external(int d, std::size_t s) const { return has_loads_ ? f_ext_.component(d)[s] : 0.0; }
     // Internal and external forces at the current displacement (and the strain energy).
     void compute_forces();
     // v(n+1/2) from v(n-1/2) and the forces at n, with damping and constraints; then the support
-    // reactions and the energies at step n.
-    void kick();
+    // reactions and the energies at step n. Returns the work of the external loads over the
+    // step that brought u to step n (their new values times the displacement increment).
+    double kick();
+    template <Damping damping>
+    void kick_free(double c_adaptive, double &dissipation, double &kinetic, double &kinetic_staggered, double &work);
     void check_stability() const;
 
     DsemSystem &system_;
     double dt_;
     Damping damping_;
+    bool has_loads_;
+    bool keeps_old_force_;
     double time_ = 0, load_time_ = 0;
     bool frozen_ = false;
     std::size_t n_steps_ = 0;
-    VectorField u_, v_, f_int_, f_ext_, reaction_, f_int_old_;
+    VectorField u_, v_, f_int_, f_ext_, f_int_old_;
     std::vector<double> inv_mass_;
-    std::vector<std::uint8_t> free_;
+    // Per constraint (in the order of system.constraints()): reaction, and velocity before the
+    // last kick (for the acceleration of prescribed motion).
+    std::vector<double> reaction_, v_constrained_old_;
     EnergyBalance energies_;      // all at the current integer step
     double kinetic_free_ = 0;     // kinetic energy of the free components (instability check)
-    double last_dissipation_ = 0; // dissipation of the last kick (a re-kick replaces it)
-    VectorField v_previous_;      // v(n-1/2): the half-step velocity before the last kick
+    double last_dissipation_ = 0; // dissipation of the last kick
     LatticeState committed_, trial_;
     std::vector<std::pair<std::size_t, int>> candidates_;
     double fracture_energy_ = 0;

@@ -430,6 +430,12 @@ namespace dsem
       forces_.push_back({select(f.region, "Loads/forces"), &f.value});
   }
 
+  bool DsemSystem::has_loads() const
+  {
+    const auto &b = model_.loads.body_force;
+    return !pressures_.empty() || !forces_.empty() || b[0] != 0 || b[1] != 0 || b[2] != 0;
+  }
+
   void DsemSystem::external_force(double t, VectorField &f) const
   {
     f.fill(0.0);

@@ -92,10 +92,14 @@ namespace dsem
 
     const std::vector<DofConstraint> &constraints() const { return constraints_; }
     bool is_constrained(std::size_t dof) const { return constrained_[dof] != 0; }
+    // One flag per dof (3 s + c): 1 when constrained.
+    const std::vector<std::uint8_t> &constrained_flags() const { return constrained_; }
     bool has_velocity_constraints() const;
 
     // External force at time t (pressures, region forces, body force), overwriting f.
     void external_force(double t, VectorField &f) const;
+    // Whether the scene applies any load at all (explicit runs skip the external force then).
+    bool has_loads() const;
     // Sets the prescribed displacement components of u at time t (fixed and displacement types).
     void apply_displacement_constraints(double t, VectorField &u) const;
 
