@@ -12,6 +12,7 @@ add_library(dsemfem_app
   bench/CantileverStaticBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
   commands/BenchCommand.cpp
+  commands/CheckCommand.cpp
   commands/CommandGuard.cpp
   commands/DsemRunner.cpp
   commands/RunCommand.cpp

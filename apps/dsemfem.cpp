@@ -15,6 +15,7 @@
 //
 // Exit codes: 0 success, 1 internal error, 2 bad input (nothing written), 3 run failed.
 #include "apps/commands/BenchCommand.h"
+#include "apps/commands/CheckCommand.h"
 #include "apps/commands/CommandGuard.h"
 #include "apps/commands/RunCommand.h"
 #include "dsem/base/ExitCode.h"
@@ -62,7 +63,9 @@ int main(int argc, char **argv)
       return dsemfem::RunCommand::main(rest);
     if (command == "bench")
       return dsemfem::BenchCommand::main(rest);
-    if (command == "report" || command == "study" || command == "check")
+    if (command == "check")
+      return dsemfem::CheckCommand::main(rest);
+    if (command == "report" || command == "study")
       throw dsem::InputError("COMMAND", command, "run (the '" + command + "' command is not in this version yet)");
     throw dsem::InputError("COMMAND", command, "run, report, study, check, bench or help");
   });

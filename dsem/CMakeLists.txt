@@ -39,6 +39,7 @@ add_library(dsem
   plasticity/J2ReturnMapping.cpp
   plasticity/SpherePlasticity.cpp
   solvers/DynamicRelaxationSolver.cpp
+  solvers/StabilityAnalysis.cpp
   solvers/StaticNewtonSolver.cpp
   system/DsemSimulation.cpp
   system/DsemSystem.cpp

@@ -26,6 +26,9 @@ namespace dsemfem
     s.declare_real("closure eta", 1.0, ParameterRange::positive(),
                    "Closure kn_diagonal / kn_edge of the spring calibration (DESIGN 4.1). The objective\n"
                    "model needs non-negative tangential springs; eta = 1 always gives them.");
+    s.declare_bool("allow unstable model", false,
+                   "Expert: run a model known to be unstable (classic springs at nu > 1/4) instead of\n"
+                   "refusing it; dsemfem check stability shows why it is refused.");
     s.declare_selection("boundary rule", "cell", "cell|uniform|seed|calibrated",
                         "cell: a bond's stiffness is scaled by the share of basic cubes that contain it\n"
                         "(1/2 in a free face, 1/4 along a free edge), exact for uniform strain in the centres\n"
@@ -98,6 +101,7 @@ namespace dsemfem
     d.stiffness_model =
       prm.get(p, "stiffness model") == "classic" ? dsem::StiffnessModel::classic : dsem::StiffnessModel::objective;
     d.closure_eta = prm.get_double(p, "closure eta");
+    d.allow_unstable_model = prm.get_bool(p, "allow unstable model");
     const std::string rule = prm.get(p, "boundary rule");
     d.boundary_rule = rule == "uniform"      ? dsem::BoundaryRule::uniform
                       : rule == "seed"       ? dsem::BoundaryRule::seed

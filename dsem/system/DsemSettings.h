@@ -37,6 +37,7 @@ namespace dsem
     double rayleigh_alpha = 0.0, rayleigh_beta = 0.0;
     double cundall_alpha = 0.5;
     bool allow_unstable_time_step = false; // expert: run a fixed step above the bound anyway
+    bool allow_unstable_model = false;     // expert: run classic springs at nu > 1/4 anyway
     double energy_growth_limit = 10.0;     // instability: positive energy > limit x energy put in
 
     // Fracture: a bond breaks (irreversibly) when its stretch exceeds critical_stretch or, with j2,

@@ -28,6 +28,12 @@ namespace dsem
   DsemSystem::DsemSystem(const Model &model, const DsemSettings &settings, const CubicLattice::BondPredicate &bond_filter)
     : model_(model), settings_(settings), bond_filter_(bond_filter)
   {
+    if (settings_.stiffness_model == StiffnessModel::classic && model_.material.poisson_ratio > 0.25 &&
+        !settings_.allow_unstable_model)
+      throw InputError("DSEM/stiffness model", "classic",
+                       "objective at nu = " + text(model_.material.poisson_ratio) +
+                         " (classic springs need negative tangential springs for nu > 1/4 and are unstable; set "
+                         "DSEM/allow unstable model = true to run them anyway)");
     build_lattice();
     SpringConstants k;
     try

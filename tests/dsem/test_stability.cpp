@@ -2,6 +2,8 @@
 // eigenvalue with the objective model for 0 <= nu < 1/2; the classic springs at nu = 0.3 do.
 #include "DsemTestSupport.h"
 #include "dsem/bonds/TangentStiffness.h"
+#include "dsem/base/InputError.h"
+#include "dsem/solvers/StabilityAnalysis.h"
 #include "dsem/system/DsemSystem.h"
 
 #include <gtest/gtest.h>
@@ -24,7 +26,9 @@ namespace
     clamp.region = Region::parse("x-");
     clamp.components = {{true, true, true}};
     m.constraints.push_back(clamp);
-    DsemSystem system(m, dsem_test::settings(model, BoundaryRule::cell, L));
+    DsemSettings settings = dsem_test::settings(model, BoundaryRule::cell, L);
+    settings.allow_unstable_model = true; // the point is to see the classic model's instability
+    DsemSystem system(m, settings);
     const Eigen::MatrixXd K(TangentStiffness::assemble(system.stiffness(), VectorField(system.n_spheres())));
     std::vector<long> free;
     for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
@@ -47,6 +51,42 @@ TEST(ModelStability, ObjectiveStripHasNoNegativeStiffness)
       std::printf("objective nu = %.2f: smallest eigenvalue / largest = %.3e\n", nu, lambda.minCoeff());
       EXPECT_GT(lambda.minCoeff(), 0.0) << nu;
     }
+}
+
+TEST(ModelStability, ClassicSpringsAboveQuarterAreRefusedUnlessForced)
+{
+  Model m = dsem_test::box_model({{6, 4, 3}}, 1e-3, 200e9, 0.3);
+  DsemSettings settings = dsem_test::settings(StiffnessModel::classic, BoundaryRule::cell, 1e-3);
+  EXPECT_THROW(DsemSystem(m, settings), InputError);
+  settings.allow_unstable_model = true;
+  EXPECT_NO_THROW(DsemSystem(m, settings));
+  m.material.poisson_ratio = 0.25; // at 1/4 the tangential springs vanish: allowed
+  settings.allow_unstable_model = false;
+  EXPECT_NO_THROW(DsemSystem(m, settings));
+}
+
+TEST(ModelStability, StabilityAnalysisGivesVerdictAndReasons)
+{
+  const double L = 1e-3;
+  Model m = dsem_test::box_model({{12, 5, 3}}, L, 200e9, 0.3);
+  Constraint clamp;
+  clamp.region = Region::parse("x-");
+  clamp.components = {{true, true, true}};
+  m.constraints.push_back(clamp);
+  const DsemSystem objective(m, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L));
+  const StabilityAnalysis::Result good = StabilityAnalysis::analyse(objective);
+  EXPECT_TRUE(good.stable);
+  EXPECT_EQ(good.scene_negative_pivots, 0);
+  EXPECT_EQ(good.strip_negative_eigenvalues, 0);
+  EXPECT_GE(good.time_step_estimate, good.time_step_bound); // the bound is rigorous
+  DsemSettings classic_settings = dsem_test::settings(StiffnessModel::classic, BoundaryRule::cell, L);
+  classic_settings.allow_unstable_model = true;
+  const DsemSystem classic(m, classic_settings);
+  const StabilityAnalysis::Result bad = StabilityAnalysis::analyse(classic);
+  EXPECT_FALSE(bad.stable);
+  EXPECT_GT(bad.scene_negative_pivots, 0);
+  EXPECT_GT(bad.strip_negative_eigenvalues, 0);
+  EXPECT_GE(bad.reasons.size(), 2u);
 }
 
 TEST(ModelStability, ClassicStripAtNu03HasNegativeStiffness)

@@ -170,3 +170,31 @@ TEST(DsemRuns, RunAboveTheCriticalStepFailsWithDiagnosisAndNoSummary)
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(fs::exists(out / "failure.txt"));
 }
+
+TEST(DsemRuns, CheckStabilityGivesVerdictsAndRunRefusesUnstableModels)
+{
+  const fs::path json = fs::temp_directory_path() / "dsemfem_check.json";
+  const auto stable = run_dsemfem("check stability " + scene_path("cantilever_vibration.prm") + " --json " + json.string());
+  EXPECT_EQ(stable.exit_code, 0) << stable.output;
+  EXPECT_NE(stable.output.find("STABLE"), std::string::npos);
+  EXPECT_NE(stable.output.find("rigorous bound"), std::string::npos);
+  EXPECT_NE(stable.output.find("power-iteration"), std::string::npos);
+  EXPECT_TRUE(read_json(json)["stable"].get<bool>());
+  const std::string classic = " --set \"DSEM/stiffness model = classic\" --set \"DSEM/layers = 3\"";
+  const auto unstable = run_dsemfem("check stability " + scene_path("cantilever_static.prm") + classic);
+  EXPECT_EQ(unstable.exit_code, 3) << unstable.output;
+  EXPECT_NE(unstable.output.find("UNSTABLE"), std::string::npos);
+  EXPECT_NE(unstable.output.find("negative"), std::string::npos);
+  // dsemfem run refuses the same scene (exit 2, naming the parameter) unless forced.
+  const fs::path out = fresh("refused");
+  const auto refused = run_dsemfem("run " + scene_path("cantilever_static.prm") + classic + " --out " + out.string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("DSEM/stiffness model"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  // Forced, the static solve meets the negative stiffness and stops with a diagnosis.
+  const auto forced = run_dsemfem("run " + scene_path("cantilever_static.prm") + classic +
+                                  " --set \"DSEM/allow unstable model = true\" --quiet --out " + out.string());
+  EXPECT_EQ(forced.exit_code, 3) << forced.output;
+  EXPECT_NE(forced.output.find("not positive definite"), std::string::npos) << forced.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
