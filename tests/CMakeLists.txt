@@ -40,3 +40,11 @@ target_link_libraries(test_scene dsemfem_app GTest::gtest_main)
 target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>")
 add_dependencies(test_scene dsemfem)
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
+
+# Reliability: the malformed-scene catalogue through the dsemfem binary.
+add_executable(test_reliability reliability/test_malformed_scenes.cpp)
+target_link_libraries(test_reliability PRIVATE GTest::gtest_main)
+target_compile_definitions(test_reliability PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                                    DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_reliability dsemfem)
+gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)

@@ -62,6 +62,13 @@ namespace dsem
     if (analysis.type == Analysis::Type::dynamic && analysis.end_time / std::max(time_step_, 1e-300) > 1e10)
       throw InputError("Analysis/end time", format("%.6g", analysis.end_time),
                        format("at most 1e10 time steps of %.6g s", time_step_));
+    // Output regions must select spheres: check now, before any file exists.
+    for (const NamedRegion &p : model.output.probes)
+      system_->select(p.region, "Output/probes");
+    for (const NamedRegion &r : model.output.reactions)
+      system_->select(r.region, "Output/reactions");
+    for (const InitialVelocity &v : model.initial_velocities)
+      system_->select(v.region, "Initial conditions/velocity");
     u_.resize(system_->n_spheres());
   }
 
