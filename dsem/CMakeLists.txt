@@ -33,6 +33,7 @@ add_library(dsem
   calibration/StiffnessCalibration.cpp
   contact/PenaltyContact.cpp
   integrators/ExplicitIntegrator.cpp
+  io/DsemCheckpoint.cpp
   io/DsemOutput.cpp
   io/LatticeProbe.cpp
   lattice/CubicLattice.cpp

@@ -25,4 +25,6 @@ namespace dsemfem
   DsemRunner::~DsemRunner() = default;
 
   void DsemRunner::run(dsem::RunFolder &folder, nlohmann::json &summary) { simulation_->run(folder, summary); }
+
+  void DsemRunner::restart_from(const std::string &checkpoint) { simulation_->restart_from(checkpoint); }
 } // namespace dsemfem

@@ -21,6 +21,7 @@ namespace dsemfem
     static std::unique_ptr<SceneRunner> make(const Scene &scene);
     ~DsemRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
+    void restart_from(const std::string &checkpoint) override;
 
   private:
     explicit DsemRunner(std::unique_ptr<dsem::DsemSimulation> simulation);

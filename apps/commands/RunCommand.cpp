@@ -37,6 +37,7 @@ namespace dsemfem
       "format", po::value<std::string>()->default_value("prm"), "listing format: prm, json or markdown")(
       "out,o", po::value<std::string>(), "run folder (default: runs/<scene name>)")(
       "force,f", "overwrite a completed run folder")(
+      "restart", po::value<std::string>(), "continue from a checkpoint (run folder's checkpoint.h5) of this scene")(
       "set,s", po::value<std::vector<std::string>>()->composing(),
       "override a parameter: 'Subsection/Parameter name = value' (repeatable)")(
       "quiet,q", "do not echo the log on the terminal");
@@ -90,6 +91,8 @@ namespace dsemfem
     // Everything that can reject the scene happens before the run folder exists.
     scene.read(scene_file, overrides);
     std::unique_ptr<SceneRunner> runner = SceneRunner::make(scene);
+    if (vm.count("restart"))
+      runner->restart_from(vm["restart"].as<std::string>());
 
     const std::filesystem::path out =
       vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())

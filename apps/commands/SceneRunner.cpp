@@ -6,6 +6,11 @@
 
 namespace dsemfem
 {
+  void SceneRunner::restart_from(const std::string &checkpoint)
+  {
+    throw dsem::InputError("--restart", checkpoint, "a scene whose modules write checkpoints (DSEM explicit runs)");
+  }
+
   std::unique_ptr<SceneRunner> SceneRunner::make(const Scene &scene)
   {
     const SceneModules &modules = scene.modules();

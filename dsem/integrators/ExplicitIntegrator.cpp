@@ -393,6 +393,38 @@ namespace dsem
     return v;
   }
 
+  ExplicitIntegrator::Snapshot ExplicitIntegrator::snapshot() const
+  {
+    Snapshot s;
+    s.time = time_, s.load_time = load_time_, s.time_step = dt_, s.frozen = frozen_, s.n_steps = n_steps_;
+    s.u = u_, s.v = v_, s.f_int = f_int_, s.f_int_old = f_int_old_;
+    s.reaction = reaction_, s.v_constrained_old = v_constrained_old_;
+    s.energies = energies_;
+    s.kinetic_free = kinetic_free_, s.last_dissipation = last_dissipation_, s.fracture_energy = fracture_energy_;
+    s.max_overlap = max_overlap_, s.n_broken = n_broken_;
+    s.state = committed_;
+    return s;
+  }
+
+  void ExplicitIntegrator::restore(const Snapshot &s)
+  {
+    const std::size_t n = system_.n_spheres();
+    if (s.u.size() != n || s.v.size() != n || s.f_int.size() != n || s.reaction.size() != reaction_.size())
+      throw std::invalid_argument("snapshot of a different lattice or set of constraints");
+    time_ = s.time, load_time_ = s.load_time, dt_ = s.time_step, frozen_ = s.frozen, n_steps_ = s.n_steps;
+    u_ = s.u, v_ = s.v, f_int_ = s.f_int;
+    if (keeps_old_force_)
+      f_int_old_ = s.f_int_old.size() == n ? s.f_int_old : f_int_;
+    reaction_ = s.reaction, v_constrained_old_ = s.v_constrained_old;
+    energies_ = s.energies;
+    kinetic_free_ = s.kinetic_free, last_dissipation_ = s.last_dissipation, fracture_energy_ = s.fracture_energy;
+    max_overlap_ = s.max_overlap, n_broken_ = s.n_broken;
+    committed_ = trial_ = s.state;
+    if (has_loads_)
+      system_.external_force(load_time(), f_ext_);
+    contact_ = PenaltyContact::Statistics{};
+  }
+
   std::array<double, 3> ExplicitIntegrator::reaction(const std::vector<std::size_t> &spheres) const
   {
     // Reactions are stored per constraint; sum those of the given spheres.

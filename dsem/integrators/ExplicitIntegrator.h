@@ -55,6 +55,24 @@ namespace dsem
     // Largest overlap of unbonded spheres seen so far [m].
     double max_contact_overlap() const { return max_overlap_; }
 
+    // Everything the integrator carries from step to step (for checkpoints): restoring it into an
+    // integrator of the same system reproduces the run bitwise.
+    struct Snapshot
+    {
+      double time = 0, load_time = 0, time_step = 0;
+      bool frozen = false;
+      std::size_t n_steps = 0;
+      VectorField u, v, f_int, f_int_old;
+      std::vector<double> reaction, v_constrained_old;
+      EnergyBalance energies;
+      double kinetic_free = 0, last_dissipation = 0, fracture_energy = 0, max_overlap = 0;
+      std::size_t n_broken = 0;
+      LatticeState state;
+    };
+    Snapshot snapshot() const;
+    // The system's bonds must already be those of the snapshot (DsemSystem::restore_bonds).
+    void restore(const Snapshot &snapshot);
+
     // Sum of support reactions on the given spheres (force of the supports on the body).
     std::array<double, 3> reaction(const std::vector<std::size_t> &spheres) const;
     // Euclidean norm of the net force on free dofs, and of all applied forces (for convergence).

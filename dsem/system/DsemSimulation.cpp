@@ -9,6 +9,7 @@
 #include "dsem/solvers/StaticNewtonSolver.h"
 
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -70,6 +71,42 @@ namespace dsem
     for (const InitialVelocity &v : model.initial_velocities)
       system_->select(v.region, "Initial conditions/velocity");
     u_.resize(system_->n_spheres());
+  }
+
+  std::string DsemSimulation::fingerprint() const
+  {
+    const DsemSystem &s = *system_;
+    const Model &m = s.model();
+    const DsemSettings &d = s.settings();
+    const auto &n = s.lattice().n();
+    std::ostringstream f;
+    f.precision(17);
+    f << "lattice " << n[0] << "x" << n[1] << "x" << n[2] << " L " << s.lattice().spacing() << " convention "
+      << name_of(d.convention) << " model " << name_of(d.stiffness_model) << " rule " << name_of(d.boundary_rule)
+      << " eta " << d.closure_eta << "; E " << m.material.young_modulus << " nu " << m.material.poisson_ratio << " rho "
+      << m.material.density << " plasticity " << int(m.material.plasticity) << " sigma_y " << m.material.yield_stress
+      << " H " << m.material.hardening_modulus << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
+      << " beta " << d.rayleigh_beta << " cundall " << d.cundall_alpha << "; fracture " << d.critical_stretch << " "
+      << d.critical_plastic_strain << " contact " << d.contact << " " << d.contact_stiffness_factor << "; cracks "
+      << m.geometry.cracks.size() << " constraints " << s.constraints().size();
+    // The constrained dofs themselves, folded into one number.
+    std::uint64_t hash = 1469598103934665603ull;
+    for (const auto &c : s.constraints())
+      hash = (hash ^ (c.dof * 4 + static_cast<std::uint64_t>(c.type))) * 1099511628211ull;
+    f << " " << std::hex << hash;
+    return f.str();
+  }
+
+  void DsemSimulation::restart_from(const std::string &checkpoint)
+  {
+    if (system_->model().analysis.type != Analysis::Type::dynamic)
+      throw InputError("--restart", checkpoint, "a dynamic scene (static runs are not checkpointed)");
+    restart_ = std::make_unique<DsemCheckpoint::Content>(DsemCheckpoint::read(checkpoint, fingerprint()));
+    const double end_time = system_->model().analysis.end_time;
+    if (!(restart_->snapshot.time < end_time))
+      throw InputError("--restart", checkpoint,
+                       format("a checkpoint before the scene's end time %.6g s (it is at t = %.6g s)", end_time,
+                              restart_->snapshot.time));
   }
 
   void DsemSimulation::describe(RunFolder &folder, nlohmann::json &summary) const
@@ -135,15 +172,32 @@ namespace dsem
     DsemSystem &s = *system_;
     const Model &model = s.model();
     const double end_time = model.analysis.end_time;
-    const std::size_t n_steps = static_cast<std::size_t>(std::ceil(end_time / time_step_ - 1e-9));
-    const double dt = end_time / n_steps;
+    // A restart keeps the checkpoint's step, so that it continues the run exactly.
+    const double dt = restart_ ? restart_->snapshot.time_step : end_time / std::ceil(end_time / time_step_ - 1e-9);
+    const std::size_t n_steps = static_cast<std::size_t>(std::llround(end_time / dt));
     DsemOutput output(folder, s);
     ExplicitIntegrator integrator(s, dt, s.settings().damping);
-    VectorField v0(s.n_spheres());
-    for (const InitialVelocity &iv : model.initial_velocities)
-      for (std::size_t sphere : s.select(iv.region, "Initial conditions/velocity"))
-        v0.set(sphere, iv.value);
-    integrator.initialize(0.0, VectorField(), v0);
+    std::size_t first_step = 1;
+    if (restart_)
+      {
+        s.restore_bonds(restart_->bond_states);
+        integrator.restore(restart_->snapshot);
+        first_step = restart_->snapshot.n_steps + 1;
+        folder.message(format("restarted from a checkpoint at step %.0f, t = %.6g s", double(first_step - 1),
+                              restart_->snapshot.time));
+      }
+    else
+      {
+        VectorField v0(s.n_spheres());
+        for (const InitialVelocity &iv : model.initial_velocities)
+          for (std::size_t sphere : s.select(iv.region, "Initial conditions/velocity"))
+            v0.set(sphere, iv.value);
+        integrator.initialize(0.0, VectorField(), v0);
+      }
+    const std::filesystem::path checkpoint = folder.path("checkpoint.h5");
+    auto write_checkpoint = [&]() {
+      DsemCheckpoint::write(checkpoint, {fingerprint(), integrator.snapshot(), s.bond_states()});
+    };
     const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
     const std::size_t history_every = std::max<std::size_t>(1, n_steps / model.output.n_history_outputs);
     auto reactions = [&]() {
@@ -162,24 +216,40 @@ namespace dsem
       return DsemOutput::Extra{integrator.plastic_work(), s.n_broken_bonds(), integrator.contact().max_overlap};
     };
     ProgressLine progress("dsem", end_time);
-    output.write_fields(0.0, integrator.displacement(), integrator.velocity(), integrator.internal_force(),
+    output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(), integrator.internal_force(),
                         integrator.state());
-    output.write_history(0, 0.0, integrator.energies(), integrator.displacement(), reactions(), extra());
+    output.write_history(first_step - 1, integrator.time(), integrator.energies(), integrator.displacement(),
+                         reactions(), extra());
+    write_checkpoint();
     double max_balance_error = 0;
+    double checkpoint_time = integrator.time();
+    std::size_t checkpoint_step = first_step - 1;
     const auto start = std::chrono::steady_clock::now();
-    for (std::size_t step = 1; step <= n_steps; ++step)
+    try
       {
-        integrator.step();
-        max_balance_error = std::max(max_balance_error, integrator.energies().relative_balance_error());
-        const bool last = step == n_steps;
-        if (step % history_every == 0 || last)
-          output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(), reactions(),
-                               extra());
-        if (step % field_every == 0 || last)
-          output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(),
-                              integrator.internal_force(), integrator.state());
-        if (step % 64 == 0)
-          progress.update(step, integrator.time(), balance_text());
+        for (std::size_t step = first_step; step <= n_steps; ++step)
+          {
+            integrator.step();
+            max_balance_error = std::max(max_balance_error, integrator.energies().relative_balance_error());
+            const bool last = step == n_steps;
+            if (step % history_every == 0 || last)
+              output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(),
+                                   reactions(), extra());
+            if (step % field_every == 0 || last)
+              {
+                output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(),
+                                    integrator.internal_force(), integrator.state());
+                write_checkpoint();
+                checkpoint_time = integrator.time(), checkpoint_step = step;
+              }
+            if (step % 64 == 0)
+              progress.update(step, integrator.time(), balance_text());
+          }
+      }
+    catch (const RunFailure &e)
+      {
+        throw RunFailure(std::string(e.what()) + "; the last good state is " + checkpoint.string() + " (step " +
+                         std::to_string(checkpoint_step) + format(", t = %.6g s)", checkpoint_time));
       }
     progress.finish(n_steps, integrator.time(), balance_text());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

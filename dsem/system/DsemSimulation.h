@@ -4,6 +4,7 @@
 #pragma once
 
 #include "dsem/base/VectorField.h"
+#include "dsem/io/DsemCheckpoint.h"
 #include "dsem/io/RunFolder.h"
 #include "dsem/system/DsemSystem.h"
 
@@ -21,7 +22,15 @@ namespace dsem
                    const CubicLattice::BondPredicate &bond_filter = {});
 
     // Runs to the end; fills `summary`. Throws dsem::RunFailure when the run cannot finish.
+    // Explicit runs write checkpoint.h5 into the run folder at every field output (the last good
+    // state when a run goes unstable).
     void run(RunFolder &folder, nlohmann::json &summary);
+
+    // Continue an explicit run from a checkpoint of this scene (read and checked now, before any
+    // output exists; throws dsem::InputError for a missing, corrupt or foreign checkpoint).
+    void restart_from(const std::string &checkpoint);
+    // What identifies the scene's lattice and mechanics in a checkpoint.
+    std::string fingerprint() const;
 
     const DsemSystem &system() const { return *system_; }
     DsemSystem &system() { return *system_; }
@@ -37,5 +46,6 @@ namespace dsem
     std::unique_ptr<DsemSystem> system_;
     double time_step_ = 0;
     VectorField u_;
+    std::unique_ptr<DsemCheckpoint::Content> restart_;
   };
 } // namespace dsem

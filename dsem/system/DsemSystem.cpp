@@ -305,6 +305,17 @@ namespace dsem
     return removed;
   }
 
+  void DsemSystem::restore_bonds(const std::vector<std::uint8_t> &states)
+  {
+    if (states.size() != lattice_->bond_state().size())
+      throw std::invalid_argument("bond states of a different lattice");
+    std::vector<std::pair<std::size_t, int>> gone;
+    for (std::size_t b = 0; b < states.size(); ++b)
+      if (!states[b] && lattice_->bond_state()[b])
+        gone.emplace_back(b / CubicLattice::n_directions, static_cast<int>(b % CubicLattice::n_directions));
+    break_bonds(gone);
+  }
+
   std::size_t DsemSystem::n_broken_bonds() const { return initial_n_bonds_ - lattice_->n_bonds(); }
 
   std::vector<double> DsemSystem::damage() const

@@ -73,6 +73,10 @@ namespace dsem
     // Returns the number actually removed.
     std::size_t break_bonds(const std::vector<std::pair<std::size_t, int>> &bonds);
     std::size_t n_broken_bonds() const;
+    // The presence byte of every bond (9 per sphere), and restoring it (checkpoints): bonds absent
+    // from `states` are removed; none is recreated.
+    const std::vector<std::uint8_t> &bond_states() const { return lattice_->bond_state(); }
+    void restore_bonds(const std::vector<std::uint8_t> &states);
     // Per sphere: broken bonds / bonds it had after lattice creation (0 ... 1).
     std::vector<double> damage() const;
 
