@@ -42,8 +42,9 @@ add_dependencies(test_scene dsemfem)
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
 
 # Reliability: the malformed-scene catalogue through the dsemfem binary.
-add_executable(test_reliability reliability/test_malformed_scenes.cpp reliability/test_restart.cpp)
-target_link_libraries(test_reliability PRIVATE dsem_base GTest::gtest_main)
+add_executable(test_reliability reliability/test_malformed_scenes.cpp reliability/test_restart.cpp
+                                reliability/test_extreme_cases.cpp)
+target_link_libraries(test_reliability PRIVATE dsem GTest::gtest_main)
 target_compile_definitions(test_reliability PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
                                                     DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_reliability dsemfem)

@@ -35,6 +35,10 @@ namespace dsemfem
     s.declare_real("yield stress", 250e6, ParameterRange::positive(), "Initial yield stress sigma_y [Pa] (plastic models).");
     s.declare_real("hardening modulus", 0.0, ParameterRange::non_negative(),
                    "Linear isotropic hardening modulus H [Pa]; 0 is perfect plasticity.");
+    s.declare_text("stiffness regions", "", "a ';'-separated list of 'box(x0, y0, z0, x1, y1, z1) : factor'",
+                   "Boxes whose Young's modulus is the material's times a positive factor (later boxes\n"
+                   "multiply again where they overlap); the density is unchanged. DSEM: bonds whose midpoint\n"
+                   "and cells whose centre lie in the box. Example: box(0, 0, 0, 0.05, 0.1, 0.01) : 1e6");
     s.leave_subsection();
 
     s.enter_subsection("Geometry");
@@ -254,6 +258,25 @@ namespace dsemfem
                                                          : dsem::PlasticityModel::none;
     model.material.yield_stress = prm.get_double(material, "yield stress");
     model.material.hardening_modulus = prm.get_double(material, "hardening modulus");
+    for (const std::string &entry : entries_of(prm, material, "stiffness regions", "Material/stiffness regions"))
+      {
+        const auto [region_text, value] = labelled(entry, "Material/stiffness regions", "'box(...) : factor'");
+        dsem::StiffnessRegion r;
+        r.region = parse_region(region_text, "Material/stiffness regions", entry);
+        if (r.region.kind != dsem::Region::Kind::box && r.region.kind != dsem::Region::Kind::all)
+          throw InputError("Material/stiffness regions", entry, "a box(...) or all region");
+        try
+          {
+            r.factor = SceneText::to_double(value);
+          }
+        catch (const std::invalid_argument &)
+          {
+            r.factor = -1;
+          }
+        if (!(r.factor > 0))
+          throw InputError("Material/stiffness regions", entry, "a positive factor after the region");
+        model.stiffness_regions.push_back(r);
+      }
 
     model.geometry.origin = get_vector(prm, {"Geometry"}, "origin");
     model.geometry.size = get_vector(prm, {"Geometry"}, "size");

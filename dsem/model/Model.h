@@ -21,10 +21,19 @@ namespace dsem
     std::array<double, 3> value{{0, 0, 0}};
   };
 
+  // A region whose Young's modulus is the material's times a factor (heterogeneous bodies,
+  // stiffness contrasts).
+  struct StiffnessRegion
+  {
+    Region region; // a box
+    double factor = 1;
+  };
+
   struct Model
   {
     std::string title;
     Material material;
+    std::vector<StiffnessRegion> stiffness_regions;
     Geometry geometry;
     std::vector<Constraint> constraints;
     Loads loads;

@@ -75,10 +75,23 @@ namespace dsem
       trial_ = committed_;
       return report;
     };
+    // Extreme stiffness contrasts put the round-off floor of the residual above a strict
+    // tolerance: three iterations without a 10% decrease, far below the force scale, end the solve
+    // there (reported), instead of failing.
+    auto at_round_off_floor = [&]() {
+      const std::size_t n = report.history.size();
+      return n >= 4 && report.residual < 1e-6 * report.force_scale &&
+             report.history[n - 1] > 0.9 * report.history[n - 4];
+    };
     for (unsigned int it = 0; it < settings.max_newton_iterations; ++it)
       {
         if (converged())
           return finish();
+        if (at_round_off_floor())
+          {
+            report.round_off_limited = true;
+            return finish();
+          }
 
         // Free-free block of the tangent. Contacts and yielding may change the pattern, so it is
         // analysed again whenever its size changes.
@@ -172,8 +185,11 @@ namespace dsem
         if (!std::isfinite(report.residual))
           throw RunFailure("static Newton solve at load time " + std::to_string(t) + ": non-finite residual");
       }
-    if (converged())
-      return finish();
+    if (converged() || at_round_off_floor())
+      {
+        report.round_off_limited = !converged();
+        return finish();
+      }
     std::ostringstream why;
     why << "static Newton solve at load time " << t << " did not converge in " << settings.max_newton_iterations
         << " iterations: residual " << report.residual << " vs tolerance "

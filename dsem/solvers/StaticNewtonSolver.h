@@ -29,6 +29,7 @@ namespace dsem
       std::vector<double> history; // residual after each iteration (first: before any)
       double plastic_work = 0;     // of this load step
       double strain_energy = 0;    // at convergence
+      bool round_off_limited = false; // stopped at the round-off floor above the tolerance
     };
 
     explicit StaticNewtonSolver(DsemSystem &system);

@@ -338,7 +338,23 @@ namespace dsem
         nlohmann::json step{{"load_time", t}};
         if (newton)
           {
-            StaticNewtonSolver::Report report = newton_solver->solve(t, u_);
+            StaticNewtonSolver::Report report;
+            try
+              {
+                report = newton_solver->solve(t, u_);
+              }
+            catch (const RunFailure &e)
+              {
+                if (model.material.plasticity == PlasticityModel::none)
+                  throw;
+                // With plasticity, losing equilibrium under growing load is the collapse of the body.
+                const double last = model.analysis.end_time * (k - 1) / n_steps;
+                throw RunFailure(format("plastic collapse: no equilibrium at load time %.6g, the load exceeds the "
+                                        "limit load (the last converged load step was t = %.6g; results up to it are "
+                                        "in history.csv). Solver: ",
+                                        t, last) +
+                                 e.what());
+              }
             total_iterations += report.iterations;
             // Fracture: break what the converged state overloads and solve again, until no bond
             // breaks at this load level.
@@ -371,6 +387,8 @@ namespace dsem
                   break;
               }
             step["iterations"] = report.iterations;
+            if (report.round_off_limited)
+              step["round_off_limited"] = true;
             step["residual"] = report.residual;
             step["force_scale"] = report.force_scale;
             step["broken_bonds"] = broken;

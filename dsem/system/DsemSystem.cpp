@@ -47,6 +47,7 @@ namespace dsem
       }
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, k, settings_.stiffness_model, settings_.boundary_rule);
     refine_boundary_rule(k);
+    apply_stiffness_regions();
     force_ = std::make_unique<InternalForce>(*stiffness_,
                                              InternalForce::Features{model_.material.plasticity, settings_.fracture()});
     if (model_.material.plasticity == PlasticityModel::j2)
@@ -146,6 +147,31 @@ namespace dsem
                        : cube;
         mass_[s] = model_.material.density * volume_[s];
       }
+  }
+
+  void DsemSystem::apply_stiffness_regions()
+  {
+    if (model_.stiffness_regions.empty())
+      return;
+    const CubicLattice &lat = *lattice_;
+    const double L = lat.spacing(), tol = 1e-6 * L;
+    auto factor_at = [&](const CubicLattice::Point &x) {
+      double f = 1;
+      for (const StiffnessRegion &r : model_.stiffness_regions)
+        if (r.region.kind == Region::Kind::all || r.region.box_contains(x, tol))
+          f *= r.factor;
+      return f;
+    };
+    auto bond = [&](std::size_t s, int d) {
+      const auto x = lat.reference_position(s);
+      const auto &e = CubicLattice::directions()[d];
+      return factor_at({{x[0] + 0.5 * L * e[0], x[1] + 0.5 * L * e[1], x[2] + 0.5 * L * e[2]}});
+    };
+    stiffness_->scale_bonds(bond, bond);
+    stiffness_->scale_cells([&](std::size_t c) {
+      const auto x = lat.reference_position(c);
+      return factor_at({{x[0] + 0.5 * L, x[1] + 0.5 * L, x[2] + 0.5 * L}});
+    });
   }
 
   void DsemSystem::refine_boundary_rule(const SpringConstants &k)

@@ -122,6 +122,7 @@ namespace dsem
     void build_constraints();
     void build_loads();
     void refine_boundary_rule(const SpringConstants &k);
+    void apply_stiffness_regions();
 
     struct PressureSet
     {
