@@ -3,6 +3,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 add_library(dsemfem_app
   scene/DsemSection.cpp
+  scene/FemSection.cpp
   scene/ModelSection.cpp
   scene/Scene.cpp
   scene/SceneReader.cpp
@@ -15,14 +16,20 @@ add_library(dsemfem_app
   commands/CheckCommand.cpp
   commands/CommandGuard.cpp
   commands/DsemRunner.cpp
+  commands/FemRunner.cpp
   commands/RunCommand.cpp
   commands/SceneRunner.cpp
 )
 target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dsemfem_setup_dealii_target(dsemfem_app)
-target_link_libraries(dsemfem_app dsem Boost::program_options)
+target_link_libraries(dsemfem_app dsem fem Boost::program_options)
 
 add_executable(dsemfem dsemfem.cpp)
 dsemfem_setup_dealii_target(dsemfem)
 target_link_libraries(dsemfem dsemfem_app)
+
+# FEM validation runs and performance figures (the numbers of docs/fem.md).
+add_executable(fem_benchmarks benchmarks/fem_benchmarks.cpp)
+dsemfem_setup_dealii_target(fem_benchmarks)
+target_link_libraries(fem_benchmarks fem)

@@ -41,6 +41,31 @@ target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsem
 add_dependencies(test_scene dsemfem)
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
 
+# The FEM module (deal.II): constitutive law, statics, dynamics, the FEM scenes through the
+# dsemfem binary. Custom main: MPI is initialised for the parallel::distributed mesh. One BLAS
+# thread: ctest runs two tests at once on two cores, and threaded BLAS then slows MUMPS ~8x.
+add_executable(test_fem
+  fem/fem_test_main.cpp
+  fem/test_j2_plasticity.cpp
+  fem/test_fem_static.cpp
+  fem/test_fem_dynamics.cpp
+  fem/test_fem_scene.cpp
+)
+dsemfem_setup_dealii_target(test_fem)
+target_link_libraries(test_fem fem GTest::gtest)
+target_compile_definitions(test_fem PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                            DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_fem dsemfem)
+gtest_discover_tests(test_fem DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+
+# The plate problem on two MPI ranks against one rank (each rank alone on MPI_COMM_SELF).
+add_executable(test_fem_mpi fem/fem_test_main.cpp fem/test_fem_mpi.cpp)
+dsemfem_setup_dealii_target(test_fem_mpi)
+target_link_libraries(test_fem_mpi fem GTest::gtest)
+add_test(NAME FemMpi.TwoRanksEqualOneRank COMMAND ${MPIEXEC_EXECUTABLE} -np 2 $<TARGET_FILE:test_fem_mpi>)
+set_tests_properties(FemMpi.TwoRanksEqualOneRank PROPERTIES PROCESSORS 2 ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
+
 # Reliability: the malformed-scene catalogue through the dsemfem binary.
 add_executable(test_reliability reliability/test_malformed_scenes.cpp reliability/test_restart.cpp
                                 reliability/test_extreme_cases.cpp)

@@ -12,9 +12,13 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -51,6 +55,19 @@ namespace dsemfem
       return points;
     }
 
+    // One BLAS thread per MPI rank unless the user chose a number: the direct solver's dense
+    // kernels are small, and threaded OpenBLAS on cores shared with other work made MUMPS
+    // solves 3-8x slower in measurements (docs/fem.md). Found at run time so that no particular
+    // BLAS is linked.
+    void limit_blas_threads()
+    {
+      if (std::getenv("OPENBLAS_NUM_THREADS") || std::getenv("OMP_NUM_THREADS"))
+        return;
+      using SetThreads = void (*)(int);
+      if (void *symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
+        reinterpret_cast<SetThreads>(symbol)(1);
+    }
+
     std::string format(double v)
     {
       std::ostringstream s;
@@ -77,6 +94,7 @@ namespace dsemfem
     : settings_(settings)
   {
     const auto start = Clock::now();
+    limit_blas_threads();
     const dsem::Model &model = scene.model();
     is_root_ = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
     problem_ = std::make_unique<fem::SolidMechanicsProblem>(model, settings_, MPI_COMM_WORLD);
@@ -96,6 +114,7 @@ namespace dsemfem
           throw dsem::InputError("FEM/sections", section.name + " : " + std::string(1, char('x' + section.axis)) +
                                                    " = " + format(section.position),
                                  "a plane through the body, parallel to cell faces (" + problem_text + ")");
+        nodal_sections_.push_back(post_->plane_on_cell_faces(section.axis, section.position));
       }
 
     if (model.analysis.type == dsem::Analysis::Type::dynamic)
@@ -131,7 +150,7 @@ namespace dsemfem
       for (const char *c : {"fx", "fy", "fz"})
         columns.push_back(r.name + "_" + c);
     for (const auto &s : settings_.sections)
-      for (const char *c : {"fx", "fy", "fz"})
+      for (const char *c : {"fx", "fy", "fz", "nodal_fx", "nodal_fy", "nodal_fz"})
         columns.push_back(s.name + "_" + c);
     columns.push_back("max_plastic_strain");
     columns.push_back("max_von_mises");
@@ -163,10 +182,15 @@ namespace dsemfem
         const auto f = problem_->reaction_force(reaction);
         row.insert(row.end(), {f[0], f[1], f[2]});
       }
-    for (const auto &s : settings_.sections)
+    for (std::size_t i = 0; i < settings_.sections.size(); ++i)
       {
+        const auto &s = settings_.sections[i];
         const auto f = post_->section_force(s.axis, s.position);
         row.insert(row.end(), {f[0], f[1], f[2]});
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const auto g = nodal_sections_[i] ? post_->section_force_from_nodal_forces(s.axis, s.position)
+                                          : dealii::Tensor<1, 3>({nan, nan, nan});
+        row.insert(row.end(), {g[0], g[1], g[2]});
       }
     row.push_back(post_->max_plastic_strain());
     row.push_back(post_->max_von_mises());
@@ -214,6 +238,17 @@ namespace dsemfem
           << (p.is_plastic() ? "J2 plasticity" : "linear elastic") << ", "
           << (dynamic ? "explicit dynamics" : "static Newton") << "; set-up " << format(setup_seconds_) << " s";
         folder.message(s.str());
+      }
+    if (is_root_)
+      {
+        for (std::size_t i = 0; i < p.probes().size(); ++i)
+          folder.message("probe " + p.model().output.probes[i].name + " (" + p.probes()[i].region().text + "): " +
+                         fem::RegionSelection::measure_name(p.probes()[i].measure_kind()) + " mean over " +
+                         std::to_string(p.probes()[i].n_nodes()) + " nodes");
+        for (std::size_t i = 0; i < p.reaction_regions().size(); ++i)
+          folder.message("reaction " + p.model().output.reactions[i].name + " (" +
+                         p.reaction_regions()[i].region().text + "): sum over " +
+                         std::to_string(p.reaction_regions()[i].n_nodes()) + " nodes");
       }
     open_outputs(folder, dynamic);
     if (dynamic)
@@ -296,7 +331,7 @@ namespace dsemfem
       e.strain = d.internal - p.plastic_dissipation();
       e.external_work = d.external_work + d.reaction_work;
       e.dissipated = p.plastic_dissipation() + d.damping_work;
-      e.balance_error = d.balance() / std::max(d.scale(), 1e-300);
+      e.balance_error = d.relative_balance();
       return e;
     };
     auto snapshot = [&](std::size_t k, double t, bool history, bool fields) {
@@ -314,8 +349,8 @@ namespace dsemfem
     for (std::size_t k = 1; k <= n; ++k)
       {
         dynamics.advance();
-        const double balance = dynamics.energies().balance() / std::max(dynamics.energies().scale(), 1e-300);
-        worst_balance = std::max(worst_balance, std::abs(balance));
+        const double balance = dynamics.energies().relative_balance();
+        worst_balance = std::max(worst_balance, std::abs(dynamics.energies().balance()));
         snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), is_output_step(k, n, out.n_field_outputs));
         progress.update(k, p.time(), "energy error " + format(balance));
       }
@@ -334,7 +369,8 @@ namespace dsemfem
                             {"damping_work", d.damping_work},
                             {"plastic_dissipation", p.plastic_dissipation()},
                             {"initial", d.initial}}},
-                          {"max_relative_energy_error", worst_balance},
+                          // max |balance| over the run / the largest energy scale of the run
+                          {"max_relative_energy_error", worst_balance / std::max(d.peak, 1e-300)},
                           {"solve_s", seconds_since(start) - output_seconds_}};
   }
 
@@ -342,7 +378,7 @@ namespace dsemfem
   {
     const fem::SolidMechanicsProblem &p = *problem_;
     nlohmann::json probes = nlohmann::json::object(), reactions = nlohmann::json::object(),
-                   sections = nlohmann::json::object();
+                   sections = nlohmann::json::object(), nodal_sections = nlohmann::json::object();
     for (std::size_t i = 0; i < p.probes().size(); ++i)
       {
         const auto u = p.mean_displacement(p.probes()[i]);
@@ -353,10 +389,16 @@ namespace dsemfem
         const auto f = p.reaction_force(p.reaction_regions()[i]);
         reactions[p.model().output.reactions[i].name] = {f[0], f[1], f[2]};
       }
-    for (const auto &s : settings_.sections)
+    for (std::size_t i = 0; i < settings_.sections.size(); ++i)
       {
+        const auto &s = settings_.sections[i];
         const auto f = post_->section_force(s.axis, s.position);
         sections[s.name] = {f[0], f[1], f[2]};
+        if (nodal_sections_[i])
+          {
+            const auto g = post_->section_force_from_nodal_forces(s.axis, s.position);
+            nodal_sections[s.name] = {g[0], g[1], g[2]};
+          }
       }
     const char *solver = settings_.linear_solver == fem::FemSettings::LinearSolver::direct ? "direct" : "cg-amg";
     nlohmann::json lines = nlohmann::json::array();
@@ -376,6 +418,7 @@ namespace dsemfem
                           {"probes_mean_displacement", probes},
                           {"reaction_forces", reactions},
                           {"section_forces", sections},
+                          {"section_forces_nodal", nodal_sections},
                           {"max_von_mises", post_->max_von_mises()},
                           {"max_plastic_strain", post_->max_plastic_strain()},
                           {"plastic_volume_fraction", post_->plastic_volume() / p.volume()},

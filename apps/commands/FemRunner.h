@@ -54,6 +54,7 @@ namespace dsemfem
     std::unique_ptr<fem::SolidMechanicsProblem> problem_;
     std::unique_ptr<fem::FemPostProcessor> post_;
     std::vector<unsigned int> line_ids_;
+    std::vector<bool> nodal_sections_; // section plane on cell faces: also the nodal-force resultant
     double time_step_ = 0;
     double critical_time_step_ = 0;
     double setup_seconds_ = 0;

@@ -1,6 +1,7 @@
 #include "apps/commands/SceneRunner.h"
 
 #include "apps/commands/DsemRunner.h"
+#include "apps/commands/FemRunner.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 
@@ -16,7 +17,9 @@ namespace dsemfem
     const SceneModules &modules = scene.modules();
     if (modules.dsem && !modules.fem)
       return DsemRunner::make(scene);
-    throw dsem::InputError("modules", modules.name, "dsem (the " + modules.name + " module is not in this version yet)",
+    if (modules.fem && !modules.coupling)
+      return FemRunner::make(scene);
+    throw dsem::InputError("modules", modules.name, "dsem or fem (the " + modules.name + " module is not in this version yet)",
                            "scene '" + scene.file_name() + "'");
   }
 } // namespace dsemfem

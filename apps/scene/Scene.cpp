@@ -1,6 +1,7 @@
 #include "apps/scene/Scene.h"
 
 #include "apps/scene/DsemSection.h"
+#include "apps/scene/FemSection.h"
 #include "apps/scene/SceneReader.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -16,6 +17,7 @@ namespace dsemfem
   {
     ModelSection::declare(*schema_);
     DsemSection::declare(*schema_);
+    FemSection::declare(*schema_);
   }
 
   void Scene::read(const std::string &file_name, const std::vector<std::string> &overrides)

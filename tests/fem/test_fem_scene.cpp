@@ -1,0 +1,169 @@
+// The FEM through the dsemfem program: bad input exits with code 2 naming the parameter and
+// writes nothing; the FEM scenes run and fill their run folders; a load above collapse exits 3.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+  struct Result
+  {
+    int exit_code;
+    std::string output;
+  };
+
+  Result dsemfem(const std::string &arguments)
+  {
+    const std::string command = std::string(DSEMFEM_BINARY) + " " + arguments + " --quiet 2>&1";
+    FILE *pipe = popen(command.c_str(), "r");
+    std::string output;
+    std::array<char, 4096> buffer;
+    while (pipe && fgets(buffer.data(), buffer.size(), pipe))
+      output += buffer.data();
+    const int status = pipe ? pclose(pipe) : -1;
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  }
+
+  std::string scene(const std::string &name) { return std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/" + name; }
+
+  fs::path fresh_folder(const std::string &name)
+  {
+    const fs::path p = fs::temp_directory_path() / ("dsemfem_fem_" + name);
+    fs::remove_all(p);
+    return p;
+  }
+
+  std::size_t count_lines(const fs::path &file)
+  {
+    std::ifstream in(file);
+    std::size_t n = 0;
+    std::string line;
+    while (std::getline(in, line))
+      ++n;
+    return n;
+  }
+
+  nlohmann::json read_json(const fs::path &file)
+  {
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
+  }
+} // namespace
+
+TEST(FemScene, BadInputExitsWithCode2NamingTheParameter)
+{
+  const fs::path out = fresh_folder("bad");
+  const std::string cantilever = scene("fem_cantilever.prm");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+    {"--set 'FEM/degree = 3'", "FEM/degree"},
+    {"--set 'FEM/subdivisions = 4, 0, 2'", "FEM/subdivisions"},
+    {"--set 'FEM/subdivisions = 4, 2'", "FEM/subdivisions"},
+    {"--set 'FEM/mesh distortion = 0.5'", "FEM/mesh distortion"},
+    {"--set 'FEM/Rayleigh beta = -1'", "FEM/Rayleigh beta"},
+    {"--set 'FEM/linear solver = gauss'", "FEM/linear solver"},
+    {"--set 'FEM/mesh file = no_such_mesh.msh'", "FEM/mesh file"},
+    {"--set 'FEM/sample lines = a : 0, 0, 0 -> 0.1, 0, 0'", "FEM/sample lines"},
+    {"--set 'FEM/sample lines = a : 0, 0, 0 -> 0.5, 0, 0 : 11'", "FEM/sample lines"},
+    {"--set 'FEM/sections = s : w = 0.05'", "FEM/sections"},
+    {"--set 'FEM/sections = s : x = 0.5'", "FEM/sections"},
+    {"--set 'Material/plasticity = spring'", "Material/plasticity"},
+    {"--set 'Boundary conditions/constraints = box(1, 1, 1, 2, 2, 2) : fixed'", "Boundary conditions/constraints"},
+    {"--set 'Output/probes = far : box(1, 1, 1, 2, 2, 2)'", "Output/probes"},
+    {"--set 'Analysis/type = dynamic' --set 'Analysis/time step = 1e-3'", "Analysis/time step"},
+    {"--set 'Geometry/cracks = slit(0.05, 0, 0.05, 0.001)'", "Geometry/cracks"},
+  };
+  for (const auto &[arguments, parameter] : cases)
+    {
+      const Result r = dsemfem("run " + cantilever + " " + arguments + " --out " + out.string());
+      EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.output;
+      EXPECT_NE(r.output.find(parameter), std::string::npos) << "'" << parameter << "' missing in: " << r.output;
+      EXPECT_FALSE(fs::exists(out)) << "a rejected scene must not create its run folder (" << arguments << ")";
+    }
+}
+
+TEST(FemScene, CantileverSceneRunsAndFillsTheRunFolder)
+{
+  const fs::path out = fresh_folder("cantilever");
+  const Result r = dsemfem("run " + scene("fem_cantilever.prm") +
+                           " --set 'FEM/subdivisions = 12, 1, 4' --set 'Analysis/load steps = 4' --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char *file : {"summary.json", "history.csv", "fields.xdmf", "fields_mesh.h5", "fields_000004.h5",
+                           "line_top.csv", "scene.prm", "log.txt"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  EXPECT_EQ(count_lines(out / "history.csv"), 1u + 5u);
+  EXPECT_EQ(count_lines(out / "line_top.csv"), 1u + 5u * 101u);
+  const nlohmann::json s = read_json(out / "summary.json");
+  EXPECT_TRUE(s.at("completed").get<bool>());
+  EXPECT_EQ(s.at("method"), "fem");
+  EXPECT_EQ(s.at("fem").at("degree"), 2);
+  const double tip = s.at("results").at("reaction_forces").at("tip")[2];
+  const double root = s.at("results").at("reaction_forces").at("root")[2];
+  EXPECT_NEAR(root, -tip, 1e-6 * std::abs(tip));
+  EXPECT_NEAR(-tip / 156.25, 1.0, 0.06) << "near the collapse load on this coarse mesh";
+  EXPECT_NEAR(s.at("results").at("probes_mean_displacement").at("tip")[2].get<double>(), -0.008, 1e-12);
+  EXPECT_GT(s.at("results").at("max_plastic_strain").get<double>(), 0.0);
+  // Work of loads and supports = stored elastic energy + plastic dissipation: an identity of the
+  // trapezoidal sums for this material, so any slack is a bookkeeping error.
+  EXPECT_LT(std::abs(s.at("static").at("energy_balance_error").get<double>()), 1e-9);
+  EXPECT_GT(s.at("results").at("plastic_dissipation").get<double>(), 0.5 * s.at("results").at("elastic_energy").get<double>());
+  // The section resultant from nodal forces carries the tip load exactly; the quadrature one is
+  // there too (coarse here: Q2 shear stresses oscillate along the cells).
+  EXPECT_NEAR(s.at("results").at("section_forces_nodal").at("middle")[2].get<double>(), tip, 1e-6 * std::abs(tip));
+  EXPECT_TRUE(s.at("results").at("section_forces").contains("middle"));
+}
+
+TEST(FemScene, ClampedPlateSceneReactionsBalanceThePressure)
+{
+  const fs::path out = fresh_folder("plate");
+  const Result r = dsemfem("run " + scene("fem_clamped_plate.prm") +
+                           " --set 'FEM/subdivisions = 6, 6, 2' --set 'Analysis/load steps = 2' "
+                           "--set 'Analysis/end time = 0.5' --set 'Output/write fields = false' --out " +
+                           out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = read_json(out / "summary.json");
+  // 'total' is region all: every support once (the four clamp faces share their corner lines).
+  const double total = s.at("results").at("reaction_forces").at("total")[2].get<double>();
+  EXPECT_NEAR(total, 3e6 * 0.12 * 0.12, 1e-6 * 3e6 * 0.12 * 0.12);
+  double faces = 0;
+  for (const char *face : {"clamp_x0", "clamp_x1", "clamp_y0", "clamp_y1"})
+    faces += s.at("results").at("reaction_forces").at(face)[2].get<double>();
+  EXPECT_GT(std::abs(faces - total), 1e-3 * total) << "the corner lines are in two faces each";
+  EXPECT_FALSE(fs::exists(out / "fields.xdmf"));
+  EXPECT_EQ(count_lines(out / "line_I.csv"), 1u + 3u * 121u);
+  EXPECT_TRUE(s.at("results").at("section_forces").contains("quarter"));
+}
+
+TEST(FemScene, VibrationSceneConservesEnergy)
+{
+  const fs::path out = fresh_folder("vibration");
+  const Result r = dsemfem("run " + scene("fem_cantilever_vibration.prm") +
+                           " --set 'Analysis/end time = 3e-3' --set 'Output/field outputs = 2' --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = read_json(out / "summary.json");
+  const nlohmann::json &d = s.at("dynamic");
+  EXPECT_LE(d.at("time_step_s").get<double>(), d.at("critical_time_step_s").get<double>());
+  EXPECT_LT(d.at("max_relative_energy_error").get<double>(), 1e-3);
+  EXPECT_GT(d.at("energy").at("external_work").get<double>(), 0.0);
+}
+
+TEST(FemScene, LoadAboveCollapseExitsWithCode3AndNoSummary)
+{
+  const fs::path out = fresh_folder("collapse");
+  const Result r = dsemfem("run " + scene("fem_cantilever.prm") +
+                           " --set 'Boundary conditions/constraints = x- : fixed' --set 'Loads/forces = x+ : 0, 0, -300*t'"
+                           " --set 'FEM/subdivisions = 8, 1, 2' --set 'FEM/max cut-backs = 2' --out " + out.string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("cut-backs"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "failure.txt"));
+  EXPECT_GE(count_lines(out / "history.csv"), 2u) << "the converged steps stay on disk";
+}
