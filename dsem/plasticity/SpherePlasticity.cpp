@@ -10,7 +10,87 @@ namespace dsem
   namespace
   {
     constexpr int nd = CubicLattice::n_directions;
-  }
+    constexpr int n_slots = 2 * nd;
+    using Weights = std::array<std::array<double, n_slots>, 3>;
+
+    // Least-squares weights of the gradient for the bonds present in `mask` (bit b: slot b, the
+    // bond vector X_b = +-L e_d). Basis: x, y, z, then quadratic terms added one by one while
+    // the design matrix keeps full column rank (relative singular value > 1e-8). A neighbourhood
+    // spanning less than 3D falls back to the pseudo-inverse of sum X (x) X: no strain across it.
+    Weights fit_weights(std::uint32_t mask, double L)
+    {
+      std::vector<Eigen::Vector3d> X; // in units of L
+      std::vector<int> slot;
+      for (int b = 0; b < n_slots; ++b)
+        if (mask & (1u << b))
+          {
+            const auto &e = CubicLattice::directions()[b % nd];
+            const double sign = b < nd ? 1.0 : -1.0;
+            X.emplace_back(sign * e[0], sign * e[1], sign * e[2]);
+            slot.push_back(b);
+          }
+      Weights w{};
+      if (X.empty())
+        return w;
+      auto basis = [](const Eigen::Vector3d &x, int term) {
+        switch (term)
+          {
+            case 0: case 1: case 2: return x[term];
+            case 3: return x[0] * x[2];
+            case 4: return x[1] * x[2];
+            case 5: return x[0] * x[1];
+            default: return x[term - 6] * x[term - 6];
+          }
+      };
+      auto design = [&](const std::vector<int> &terms) {
+        Eigen::MatrixXd A(X.size(), terms.size());
+        for (std::size_t i = 0; i < X.size(); ++i)
+          for (std::size_t k = 0; k < terms.size(); ++k)
+            A(i, k) = basis(X[i], terms[k]);
+        return A;
+      };
+      auto full_rank = [](const Eigen::MatrixXd &A) {
+        if (A.rows() < A.cols())
+          return false;
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
+        const auto &sv = svd.singularValues();
+        return sv[sv.size() - 1] > 1e-8 * sv[0];
+      };
+      std::vector<int> terms{0, 1, 2};
+      if (!full_rank(design(terms)))
+        {
+          Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+          for (const auto &x : X)
+            A += x * x.transpose();
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
+          Eigen::Matrix3d inv = Eigen::Matrix3d::Zero();
+          const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
+          for (int k = 0; k < 3; ++k)
+            if (eig.eigenvalues()[k] > 1e-10 * largest)
+              inv += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose() / eig.eigenvalues()[k];
+          for (std::size_t i = 0; i < X.size(); ++i)
+            {
+              const Eigen::Vector3d g = inv * X[i];
+              for (int c = 0; c < 3; ++c)
+                w[c][slot[i]] = g[c] / L;
+            }
+          return w;
+        }
+      for (int term = 3; term < 9; ++term)
+        {
+          terms.push_back(term);
+          if (!full_rank(design(terms)))
+            terms.pop_back();
+        }
+      const Eigen::MatrixXd A = design(terms);
+      // Rows 0-2 of (A^T A)^-1 A^T: the gradient's weights per bond.
+      const Eigen::MatrixXd P = (A.transpose() * A).ldlt().solve(A.transpose());
+      for (std::size_t i = 0; i < X.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          w[c][slot[i]] = P(c, i) / L;
+      return w;
+    }
+  } // namespace
 
   SpherePlasticity::SpherePlasticity(const CubicLattice &lattice, const Material &m)
     : lattice_(lattice), law_(m.young_modulus, m.poisson_ratio, m.yield_stress, m.hardening_modulus)
@@ -29,7 +109,7 @@ namespace dsem
     const std::size_t n = lattice_.n_spheres();
     const double L = lattice_.spacing();
     pattern_.assign(n, 0);
-    inverse_.clear();
+    weights_.clear();
     std::map<std::uint32_t, std::uint16_t> known;
     for (std::size_t s = 0; s < n; ++s)
       {
@@ -47,29 +127,10 @@ namespace dsem
         auto it = known.find(mask);
         if (it == known.end())
           {
-            Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-            for (int b = 0; b < 2 * nd; ++b)
-              if (mask & (1u << b))
-                {
-                  const auto &e = CubicLattice::directions()[b % nd];
-                  const Eigen::Vector3d X(L * e[0], L * e[1], L * e[2]);
-                  A += X * X.transpose();
-                }
-            // Pseudo-inverse: a sphere whose bonds span less than 3D gets no strain across them.
-            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
-            Eigen::Matrix3d inv = Eigen::Matrix3d::Zero();
-            const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
-            for (int k = 0; k < 3; ++k)
-              if (eig.eigenvalues()[k] > 1e-10 * largest)
-                inv += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose() / eig.eigenvalues()[k];
-            std::array<double, 9> entries;
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 3; ++j)
-                entries[3 * i + j] = inv(i, j);
-            if (inverse_.size() >= 65535)
+            if (weights_.size() >= 65535)
               throw std::runtime_error("too many distinct sphere neighbourhoods");
-            it = known.emplace(mask, static_cast<std::uint16_t>(inverse_.size())).first;
-            inverse_.push_back(entries);
+            it = known.emplace(mask, static_cast<std::uint16_t>(weights_.size())).first;
+            weights_.push_back(fit_weights(mask, L));
           }
         pattern_[s] = it->second;
       }
@@ -78,35 +139,30 @@ namespace dsem
   void SpherePlasticity::strains(const VectorField &u, std::vector<double> &strain) const
   {
     const std::size_t n = lattice_.n_spheres();
-    const double L = lattice_.spacing();
-    std::vector<double> B(9 * n, 0.0); // sum_b (u_j - u_i) (x) X_ij, the same for both ends
+    std::vector<double> G(9 * n, 0.0); // G[a][c] per sphere
     for (std::size_t s = 0; s < n; ++s)
       for (int d = 0; d < nd; ++d)
         {
           if (!lattice_.has_bond(s, d))
             continue;
           const std::size_t j = s + lattice_.offset(d);
-          const auto &e = CubicLattice::directions()[d];
           const double du[3] = {u.x[j] - u.x[s], u.y[j] - u.y[s], u.z[j] - u.z[s]};
-          const double X[3] = {L * e[0], L * e[1], L * e[2]};
+          // Forward slot d of s sees u_j - u_i; backward slot nd + d of j sees u_i - u_j.
+          const auto &ws = weights_[pattern_[s]];
+          const auto &wj = weights_[pattern_[j]];
           for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b)
+            for (int c = 0; c < 3; ++c)
               {
-                const double v = du[a] * X[b];
-                B[9 * s + 3 * a + b] += v;
-                B[9 * j + 3 * a + b] += v;
+                G[9 * s + 3 * a + c] += du[a] * ws[c][d];
+                G[9 * j + 3 * a + c] -= du[a] * wj[c][nd + d];
               }
         }
     strain.assign(6 * n, 0.0);
     for (std::size_t s = 0; s < n; ++s)
       {
-        const auto &inv = inverse_[pattern_[s]];
-        double G[3][3];
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b)
-            G[a][b] = B[9 * s + 3 * a] * inv[b] + B[9 * s + 3 * a + 1] * inv[3 + b] + B[9 * s + 3 * a + 2] * inv[6 + b];
+        const double *g = &G[9 * s];
         auto E = [&](int I, int J) {
-          return 0.5 * (G[I][J] + G[J][I] + G[0][I] * G[0][J] + G[1][I] * G[1][J] + G[2][I] * G[2][J]);
+          return 0.5 * (g[3 * I + J] + g[3 * J + I] + g[I] * g[J] + g[3 + I] * g[3 + J] + g[6 + I] * g[6 + J]);
         };
         double *e = &strain[6 * s];
         e[0] = E(0, 0), e[1] = E(1, 1), e[2] = E(2, 2), e[3] = E(1, 2), e[4] = E(0, 2), e[5] = E(0, 1);

@@ -1,7 +1,13 @@
 // Continuum-consistent J2 plasticity of a lattice (DESIGN 4.5): each sphere carries a plastic
-// strain. Its total strain is the Green-Lagrange strain of the least-squares deformation gradient
-// of its bonded neighbourhood, G_i = (sum_b (u_j - u_i) (x) X_ij) (sum_b X_ij (x) X_ij)^-1; the
-// trial stress C : (E_i - e_p) is returned to the von Mises surface, and the bonds then see only
+// strain. Its total strain is the Green-Lagrange strain of the deformation gradient G_i at the
+// sphere from a least-squares fit of the relative displacements of its bonded neighbourhood,
+// u_j - u_i = G_i X_ij + (quadratic terms). The quadratic terms (xz, yz, xy, x^2, y^2, z^2, each
+// kept only while the fit stays well posed) matter at free surfaces: a one-sided neighbourhood
+// fitted by G alone averages the gradient over the half-cell below the surface, which under
+// bending gives 3/4 of the surface strain and delays yield; with the xz and yz terms the fit
+// returns the gradient at the sphere itself. In symmetric (interior) neighbourhoods the
+// quadratic terms are orthogonal to G and change nothing, and any linear field is fitted
+// exactly everywhere. The trial stress C : (E_i - e_p) is returned to the von Mises surface, and the bonds then see only
 // elastic deformation: delta_e = delta - (X . e_p_bar . X) / l with e_p_bar the mean of the two
 // spheres' plastic strains (cells subtract the mean of their 8 corners). Under homogeneous
 // deformation this is exactly the continuum J2 model.
@@ -41,7 +47,10 @@ namespace dsem
   private:
     const CubicLattice &lattice_;
     J2ReturnMapping law_;
-    std::vector<std::uint16_t> pattern_;               // per sphere: index into inverse_
-    std::vector<std::array<double, 9>> inverse_;       // (sum X (x) X)^-1 per bond pattern
+    static constexpr int n_bond_slots = 2 * CubicLattice::n_directions; // forward d, backward d
+
+    std::vector<std::uint16_t> pattern_; // per sphere: index into weights_
+    // Per neighbourhood pattern: G[a][c] = sum over bond slots b of (u_j - u_i)_a weights[c][b].
+    std::vector<std::array<std::array<double, n_bond_slots>, 3>> weights_;
   };
 } // namespace dsem
