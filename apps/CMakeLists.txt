@@ -12,11 +12,17 @@ add_library(dsemfem_app
   bench/Benchmark.cpp
   bench/CantileverStaticBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
+  report/DsemPlateSolver.cpp
+  report/FemPlateSolver.cpp
+  report/PlateBendingBenchmark.cpp
+  report/PlateBendingReport.cpp
+  report/PlateComparison.cpp
   commands/BenchCommand.cpp
   commands/CheckCommand.cpp
   commands/CommandGuard.cpp
   commands/DsemRunner.cpp
   commands/FemRunner.cpp
+  commands/ReportCommand.cpp
   commands/RunCommand.cpp
   commands/SceneRunner.cpp
 )

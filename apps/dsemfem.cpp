@@ -17,6 +17,7 @@
 #include "apps/commands/BenchCommand.h"
 #include "apps/commands/CheckCommand.h"
 #include "apps/commands/CommandGuard.h"
+#include "apps/commands/ReportCommand.h"
 #include "apps/commands/RunCommand.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
@@ -65,7 +66,9 @@ int main(int argc, char **argv)
       return dsemfem::BenchCommand::main(rest);
     if (command == "check")
       return dsemfem::CheckCommand::main(rest);
-    if (command == "report" || command == "study")
+    if (command == "report")
+      return dsemfem::ReportCommand::main(rest);
+    if (command == "study")
       throw dsem::InputError("COMMAND", command, "run (the '" + command + "' command is not in this version yet)");
     throw dsem::InputError("COMMAND", command, "run, report, study, check, bench or help");
   });

@@ -74,3 +74,12 @@ target_compile_definitions(test_reliability PRIVATE DSEMFEM_BINARY="$<TARGET_FIL
                                                     DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_reliability dsemfem)
 gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)
+
+# The plate-bending report at its reduced size, through the dsemfem binary (needs the plotting
+# script's python3-matplotlib, which scripts/setup installs).
+add_executable(test_report report/test_plate_bending_report.cpp)
+target_link_libraries(test_report PRIVATE dsem_base GTest::gtest_main)
+target_compile_definitions(test_report PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                               DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_report dsemfem)
+gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")

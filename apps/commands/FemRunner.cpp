@@ -55,19 +55,6 @@ namespace dsemfem
       return points;
     }
 
-    // One BLAS thread per MPI rank unless the user chose a number: the direct solver's dense
-    // kernels are small, and threaded OpenBLAS on cores shared with other work made MUMPS
-    // solves 3-8x slower in measurements (docs/fem.md). Found at run time so that no particular
-    // BLAS is linked.
-    void limit_blas_threads()
-    {
-      if (std::getenv("OPENBLAS_NUM_THREADS") || std::getenv("OMP_NUM_THREADS"))
-        return;
-      using SetThreads = void (*)(int);
-      if (void *symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
-        reinterpret_cast<SetThreads>(symbol)(1);
-    }
-
     std::string format(double v)
     {
       std::ostringstream s;
@@ -76,6 +63,15 @@ namespace dsemfem
       return s.str();
     }
   } // namespace
+
+  void FemRunner::limit_blas_threads()
+  {
+    if (std::getenv("OPENBLAS_NUM_THREADS") || std::getenv("OMP_NUM_THREADS"))
+      return;
+    using SetThreads = void (*)(int);
+    if (void *symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
+      reinterpret_cast<SetThreads>(symbol)(1);
+  }
 
   std::unique_ptr<SceneRunner> FemRunner::make(const Scene &scene)
   {

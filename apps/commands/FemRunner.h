@@ -33,6 +33,12 @@ namespace dsemfem
     ~FemRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
 
+    // One BLAS thread per MPI rank unless the user chose a number: the direct solver's dense
+    // kernels are small, and threaded OpenBLAS on cores shared with other work made MUMPS
+    // solves 3-8x slower in measurements (docs/fem.md). Found at run time so that no particular
+    // BLAS is linked.
+    static void limit_blas_threads();
+
   private:
     FemRunner(const Scene &scene, const fem::FemSettings &settings);
     void run_static(dsem::RunFolder &folder, nlohmann::json &summary);

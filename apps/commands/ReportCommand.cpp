@@ -1,0 +1,137 @@
+#include "apps/commands/ReportCommand.h"
+
+#include "apps/report/PlateBendingReport.h"
+#include "dsem/base/ExitCode.h"
+#include "dsem/base/InputError.h"
+
+#include <boost/program_options.hpp>
+
+#include <iostream>
+#include <sstream>
+
+namespace dsemfem
+{
+  namespace po = boost::program_options;
+
+  namespace
+  {
+    std::vector<std::string> split(const std::string &list)
+    {
+      std::vector<std::string> items;
+      std::stringstream s(list);
+      for (std::string item; std::getline(s, item, ',');)
+        {
+          const auto first = item.find_first_not_of(' '), last = item.find_last_not_of(' ');
+          if (first != std::string::npos)
+            items.push_back(item.substr(first, last - first + 1));
+        }
+      return items;
+    }
+
+    // Parses a whole item as T; throws InputError naming the option.
+    template <class T>
+    T parse_item(const std::string &item, const std::string &option, const std::string &allowed)
+    {
+      std::istringstream s(item);
+      T value;
+      if (!(s >> value) || !(s >> std::ws).eof())
+        throw dsem::InputError(option, item, allowed);
+      return value;
+    }
+  } // namespace
+
+  int ReportCommand::main(const std::vector<std::string> &arguments)
+  {
+    const std::string default_scene = std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/plate_bending.prm";
+    po::options_description options("dsemfem report plate-bending options");
+    options.add_options()("help,h", "show this help")(
+      "scene", po::value<std::string>()->default_value(default_scene), "the benchmark scene")(
+      "set,s", po::value<std::vector<std::string>>()->composing(),
+      "override a scene parameter for every run: 'Subsection/Parameter name = value' (repeatable)")(
+      "size", po::value<std::string>()->default_value("default"),
+      "small (1 FEM mesh, the best 3-layer variant; about 1 minute), default (3 FEM meshes, every "
+      "variant, 3 and 5 layers; about 10 minutes on 2 cores) or full (4 meshes, 3 to 9 layers)")(
+      "layers", po::value<std::string>(),
+      "layer counts, e.g. 3,5,7: every variant at the first, layer refinement of the calibrated and "
+      "uniform-filled variants at the others (default by size)")(
+      "fem-meshes", po::value<std::string>(),
+      "FEM meshes refined in turn until the compared quantities change by < 0.1 %, e.g. 12x12x2,24x24x2 "
+      "(default by size); the last one computed is the reference")(
+      "loads", po::value<std::string>()->default_value("1,4,6"),
+      "comparison pressures [MPa], each reached at a load step of the scene")(
+      "variants", po::value<std::string>(), "DSEM variants to run, comma-separated (default by size; see --list)")(
+      "list", "list the DSEM variants")("out,o", po::value<std::string>()->default_value("runs/plate_bending"),
+                                        "report folder")("force,f", "overwrite a completed report folder")(
+      "no-plots", "skip the plotting script (report.json and the CSV files are still written)")(
+      "fem-whole-plate", "solve the FEM on the whole plate instead of a quarter with symmetry conditions");
+    po::options_description hidden;
+    hidden.add_options()("report", po::value<std::string>(), "report name");
+    po::options_description all;
+    all.add(options).add(hidden);
+    po::positional_options_description positional;
+    positional.add("report", 1);
+    po::variables_map vm;
+    try
+      {
+        po::store(po::command_line_parser(arguments).options(all).positional(positional).run(), vm);
+        po::notify(vm);
+      }
+    catch (const po::error &e)
+      {
+        throw dsem::InputError("dsemfem report arguments", e.what(), "see dsemfem report --help");
+      }
+    if (vm.count("help") || vm.count("list"))
+      {
+        std::cout << "Usage: dsemfem report plate-bending [options]\n\n"
+                  << "Runs the clamped-plate benchmark (docs/validation.md) with the FEM (reference, with its\n"
+                  << "mesh convergence) and the DSEM variants, and writes report.md, PNG plots, CSV files and\n"
+                  << "report.json into the report folder.\n\n"
+                  << options << "\nDSEM variants:\n";
+        for (const auto &v : PlateBendingReport::all_variants())
+          std::cout << "  " << v.name << ": " << v.description << "\n";
+        return dsem::exit_success;
+      }
+    if (!vm.count("report"))
+      throw dsem::InputError("report name", "(none)", "plate-bending");
+    if (vm["report"].as<std::string>() != "plate-bending")
+      throw dsem::InputError("report name", vm["report"].as<std::string>(), "plate-bending");
+
+    PlateBendingReport::Options o;
+    o.scene_file = vm["scene"].as<std::string>();
+    if (vm.count("set"))
+      o.overrides = vm["set"].as<std::vector<std::string>>();
+    o.size = PlateBendingReport::parse_size(vm["size"].as<std::string>());
+    if (vm.count("layers"))
+      for (const auto &item : split(vm["layers"].as<std::string>()))
+        o.layers.push_back(parse_item<unsigned int>(item, "--layers", "comma-separated layer counts >= 2"));
+    if (vm.count("fem-meshes"))
+      for (const auto &item : split(vm["fem-meshes"].as<std::string>()))
+        {
+          std::array<unsigned int, 3> m{{0, 0, 0}};
+          char x1 = 0, x2 = 0;
+          std::istringstream s(item);
+          if (!(s >> m[0] >> x1 >> m[1] >> x2 >> m[2]) || x1 != 'x' || x2 != 'x' || !(s >> std::ws).eof())
+            throw dsem::InputError("--fem-meshes", item, "meshes NXxNYxNZ, e.g. 24x24x2");
+          o.fem_meshes.push_back(m);
+        }
+    o.loads.clear();
+    for (const auto &item : split(vm["loads"].as<std::string>()))
+      {
+        const double p = parse_item<double>(item, "--loads", "comma-separated pressures > 0 [MPa]");
+        if (!(p > 0))
+          throw dsem::InputError("--loads", item, "comma-separated pressures > 0 [MPa]");
+        o.loads.push_back(1e6 * p);
+      }
+    if (vm.count("variants"))
+      o.variants = split(vm["variants"].as<std::string>());
+    o.out = vm["out"].as<std::string>();
+    o.force = vm.count("force") > 0;
+    o.plots = vm.count("no-plots") == 0;
+    o.fem_quarter = vm.count("fem-whole-plate") == 0;
+
+    PlateBendingReport report(o);
+    report.run();
+    std::cout << "report: " << (o.out / "report.md").string() << "\n";
+    return dsem::exit_success;
+  }
+} // namespace dsemfem

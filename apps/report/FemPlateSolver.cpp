@@ -1,0 +1,195 @@
+#include "apps/report/FemPlateSolver.h"
+
+#include "apps/commands/FemRunner.h"
+#include "apps/scene/FemSection.h"
+#include "apps/scene/Scene.h"
+#include "dsem/base/InputError.h"
+#include "dsem/io/ProgressLine.h"
+#include "fem/FemPostProcessor.h"
+#include "fem/RegionSelection.h"
+#include "fem/SolidMechanicsProblem.h"
+#include "fem/StaticSolver.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace dsemfem
+{
+  using Clock = std::chrono::steady_clock;
+
+  struct FemPlateSolver::Saved
+  {
+    fem::SolidMechanicsProblem::VectorType solution;
+  };
+
+  namespace
+  {
+    double seconds_since(Clock::time_point start)
+    {
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+  } // namespace
+
+  FemPlateSolver::FemPlateSolver(const Scene &scene, const PlateBendingBenchmark &benchmark, bool quarter)
+    : benchmark_(benchmark), quarter_(quarter)
+  {
+    const auto start = Clock::now();
+    settings_ = FemSection::parse(scene.prm(), scene.file_name());
+    if (!settings_.mesh_file.empty() || settings_.mesh_distortion != 0)
+      throw dsem::InputError("FEM/mesh file", settings_.mesh_file,
+                             "empty, and no mesh distortion: the report compares on the box mesh of the plate");
+    FemRunner::limit_blas_threads();
+    problem_ = std::make_unique<fem::SolidMechanicsProblem>(scene.model(), settings_, MPI_COMM_WORLD);
+    problem_->setup();
+    post_ = std::make_unique<fem::FemPostProcessor>(*problem_);
+    setup_seconds_ = seconds_since(start);
+  }
+
+  FemPlateSolver::~FemPlateSolver() = default;
+
+  std::string FemPlateSolver::label() const
+  {
+    const unsigned int f = 1u << settings_.n_global_refinements, q = quarter_ ? 2 : 1;
+    std::ostringstream s;
+    s << settings_.subdivisions[0] * f * q << "x" << settings_.subdivisions[1] * f * q << "x"
+      << settings_.subdivisions[2] * f << " Q" << settings_.degree << (quarter_ ? " (quarter)" : "");
+    return s.str();
+  }
+
+  unsigned long FemPlateSolver::n_dofs() const { return problem_->n_dofs(); }
+  unsigned long FemPlateSolver::n_cells() const { return problem_->triangulation().n_global_active_cells(); }
+
+  void FemPlateSolver::solve(dsem::RunFolder &folder, unsigned int n_line_points,
+                             const std::filesystem::path &fields_directory,
+               const std::string &fields_name)
+  {
+    fem::StaticSolver solver(*problem_);
+    const std::size_t n = benchmark_.n_load_steps();
+    dsem::ProgressLine progress("fem " + label(), benchmark_.step_time(n));
+    const auto start = Clock::now();
+    double measuring = 0;
+    for (std::size_t k = 1; k <= n; ++k)
+      {
+        const double t = benchmark_.step_time(k);
+        fem::StaticSolver::StepReport step;
+        try
+          {
+            step = solver.advance_to(t);
+          }
+        catch (...)
+          {
+            solve_seconds_ = seconds_since(start) - measuring;
+            throw;
+          }
+        newton_iterations_ += step.n_newton_iterations;
+        progress.update(k, t, "Newton " + std::to_string(step.n_newton_iterations) + " it");
+        const int i = benchmark_.compare_index(k);
+        if (i < 0)
+          continue;
+        const auto measure_start = Clock::now();
+        post_->update();
+        measurements_.push_back(measure(benchmark_.pressure_at(t), n_line_points));
+        saved_.push_back(std::make_unique<Saved>(Saved{problem_->solution()}));
+        if (!fields_directory.empty())
+          post_->write_fields(fields_directory, fields_name, t);
+        measuring += seconds_since(measure_start);
+        std::ostringstream s;
+        s.precision(4);
+        s << "FEM " << label() << ": p = " << benchmark_.pressure_at(t) / 1e6
+          << " MPa, Q(a/4) = " << measurements_.back().section_shear << " N, max plastic strain "
+          << measurements_.back().max_plastic_strain;
+        folder.message(s.str());
+      }
+    progress.finish(n, benchmark_.step_time(n));
+    solve_seconds_ = seconds_since(start) - measuring;
+  }
+
+  PlateMeasurement FemPlateSolver::measure(double pressure, unsigned int n_line_points)
+  {
+    PlateMeasurement m;
+    m.pressure = pressure;
+    for (unsigned int l = 0; l < 2; ++l)
+      {
+        m.line_points[l] = benchmark_.line_points(l, n_line_points, benchmark_.top_z());
+        m.line_displacements[l] = displacements_now(m.line_points[l]);
+      }
+    const double x = benchmark_.section_x();
+    // Nodal forces are in exact discrete equilibrium; the stress quadrature is the fallback for
+    // planes inside cells. Both give the force of the positive side on the negative side.
+    const dealii::Tensor<1, 3> q = post_->plane_on_cell_faces(0, x) ? post_->section_force_from_nodal_forces(0, x)
+                                                                    : post_->section_force(0, x);
+    m.section_shear = -q[2] * (quarter_ ? 2 : 1); // the quarter carries half of the section
+    dsem::Region all;
+    all.kind = dsem::Region::Kind::all;
+    all.text = "all";
+    const fem::RegionSelection supports(all, *problem_, "Output/reactions", false);
+    m.reaction_z = problem_->reaction_force(supports)[2] * (quarter_ ? 4 : 1);
+
+    const unsigned int f = (1u << settings_.n_global_refinements) * (quarter_ ? 2 : 1);
+    const double dx = benchmark_.length_x() / (settings_.subdivisions[0] * f);
+    const double dy = benchmark_.length_y() / (settings_.subdivisions[1] * f);
+    std::map<std::pair<long, long>, double> columns;
+    for (const auto &cell : post_->cell_plasticity())
+      {
+        const long i = std::lround(std::floor((cell.centre[0] - benchmark_.origin()[0]) / dx));
+        const long j = std::lround(std::floor((cell.centre[1] - benchmark_.origin()[1]) / dy));
+        double &e = columns[{i, j}];
+        e = std::max(e, cell.max_plastic_strain);
+      }
+    for (const auto &[ij, e] : columns)
+      {
+        m.max_plastic_strain = std::max(m.max_plastic_strain, e);
+        if (!(e > 0))
+          continue;
+        const double x = (ij.first + 0.5) * dx, y = (ij.second + 0.5) * dy;
+        const auto &o = benchmark_.origin();
+        m.plastic_columns.push_back({o[0] + x, o[1] + y, dx, dy, e});
+        if (quarter_)
+          {
+            const double a = benchmark_.length_x(), b = benchmark_.length_y();
+            m.plastic_columns.push_back({o[0] + a - x, o[1] + y, dx, dy, e});
+            m.plastic_columns.push_back({o[0] + x, o[1] + b - y, dx, dy, e});
+            m.plastic_columns.push_back({o[0] + a - x, o[1] + b - y, dx, dy, e});
+          }
+      }
+    return m;
+  }
+
+  std::vector<FemPlateSolver::Point> FemPlateSolver::displacements_now(const std::vector<Point> &points) const
+  {
+    std::vector<dealii::Point<3>> p;
+    std::vector<std::array<double, 2>> signs(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        const Point x = to_quarter(points[i], signs[i]);
+        p.emplace_back(x[0], x[1], x[2]);
+      }
+    const auto u = problem_->displacement_at(p);
+    std::vector<Point> out;
+    for (std::size_t i = 0; i < u.size(); ++i)
+      out.push_back({{signs[i][0] * u[i][0], signs[i][1] * u[i][1], u[i][2]}});
+    return out;
+  }
+
+  FemPlateSolver::Point FemPlateSolver::to_quarter(const Point &x, std::array<double, 2> &sign) const
+  {
+    Point q = x;
+    sign = {{1.0, 1.0}};
+    if (!quarter_)
+      return q;
+    const auto &o = benchmark_.origin();
+    const double mid[2] = {o[0] + 0.5 * benchmark_.length_x(), o[1] + 0.5 * benchmark_.length_y()};
+    for (int d = 0; d < 2; ++d)
+      if (x[d] > mid[d])
+        q[d] = 2 * mid[d] - x[d], sign[d] = -1.0;
+    return q;
+  }
+
+  std::vector<FemPlateSolver::Point> FemPlateSolver::displacements(std::size_t i, const std::vector<Point> &points)
+  {
+    problem_->set_solution(saved_.at(i)->solution);
+    return displacements_now(points);
+  }
+} // namespace dsemfem
