@@ -207,3 +207,37 @@ TEST(SpringPlasticity, InitialSlopeAndYieldPointFollowTheCalibration)
   EXPECT_LT(path[10].stress / elastic[10].stress, 1.0 - 1e-3); // at 1.1 ey: yielded
   std::printf("spring plasticity: sigma at 2 ey = %.4f sigma_y (elastic would be 2)\n", path.back().stress / sy);
 }
+
+TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
+{
+  // A 3-layer plate bent about y: u_x = -kappa x (z - z_mid), u_z = kappa x^2 / 2 (small kappa,
+  // so the Green-Lagrange strain is the linear one to 1e-7). The exact strain at a sphere is
+  // e_xx = -kappa (z - z_mid). A gradient-only least-squares fit of a surface sphere's one-sided
+  // neighbourhood returns 3/4 of it (the half-cell average); the fit with the quadratic terms
+  // returns it exactly, at the surfaces and (trivially, 0) in the middle layer.
+  const double L = 1e-3, kappa = 1e-9 / L;
+  CubicLattice lattice({{9, 9, 3}}, L, {{0, 0, 0}}, GeometryConvention::centres);
+  lattice.create_bonds();
+  Material material;
+  material.young_modulus = 200e9;
+  material.poisson_ratio = 0.3;
+  material.yield_stress = 250e6;
+  const SpherePlasticity plasticity(lattice, material);
+  const double z_mid = L;
+  VectorField u(lattice.n_spheres());
+  for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+    {
+      const auto X = lattice.reference_position(s);
+      u.set(s, {{-kappa * X[0] * (X[2] - z_mid), 0.0, 0.5 * kappa * X[0] * X[0]}});
+    }
+  std::vector<double> strain;
+  plasticity.strains(u, strain);
+  for (const int k : {0, 1, 2})
+    for (const int i : {1, 4, 7}) // away from the x faces, where the fit is one-sided in x too
+      {
+        const std::size_t s = lattice.index(i, 4, k);
+        const double expected = -kappa * (lattice.reference_position(s)[2] - z_mid);
+        EXPECT_NEAR(strain[6 * s], expected, 1e-6 * kappa * L) << "sphere (" << i << ", 4, " << k << ")";
+        EXPECT_NEAR(strain[6 * s + 4], 0.0, 1e-6 * kappa * L); // e_xz: u_x,z + u_z,x = 0
+      }
+}
