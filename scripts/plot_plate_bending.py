@@ -69,41 +69,51 @@ def plot_profiles(out, report, profiles, runs, shown, load):
     return name
 
 
-def worst_displacement(run):
-    vals = [run[k] for k in ("err_ux", "err_uy", "err_uz") if run[k] is not None]
+def worst_displacement(entry):
+    vals = [entry[k] for k in ("err_ux", "err_uy", "err_uz") if entry[k] is not None]
     return max(vals) if vals else None
 
 
-def plot_error_vs_time(out, runs):
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+def load_entry(run, load):
+    return next((l for l in run["loads"] if l["load_mpa"] == load), None)
+
+
+def plot_error_vs_time(out, runs, loads):
+    """One row per comparison load: displacement error (max of ux, uy, uz over both lines) and
+    shear-resultant error against run time, for the FEM h-refinement and every DSEM variant."""
+    fig, axes = plt.subplots(len(loads), 2, figsize=(13, 4.2 * len(loads)), squeeze=False)
     ref = [i for i, r in enumerate(runs) if r["method"] == "fem"][-1]
-    for ax, metric, title in ((axes[0], worst_displacement, "displacement (max of ux, uy, uz over lines and loads)"),
-                              (axes[1], lambda r: r["err_force"], "shear resultant on x = a/4 (max over loads)")):
-        fem = [r for i, r in enumerate(runs) if r["method"] == "fem" and i != ref]
-        if fem:
-            ax.plot([r["time_s"] for r in fem], [100 * max(metric(r), 1e-6) for r in fem], "ks-", label="FEM h-refinement")
-            for r in fem:
-                ax.annotate(r["mesh"], (r["time_s"], 100 * max(metric(r), 1e-6)), fontsize=7)
-        series = {}
-        for r in runs:
-            if r["method"] == "dsem" and r["completed"] and metric(r) is not None:
-                series.setdefault(r["variant"], []).append(r)
-        for name, rs in series.items():
-            rs.sort(key=lambda r: r["layers"])
-            ax.plot([r["time_s"] for r in rs], [100 * metric(r) for r in rs], "o-" if len(rs) > 1 else "o", label="DSEM " + name)
-            for r in rs:
+    for row, load in enumerate(loads):
+        for ax, metric, title in ((axes[row][0], lambda l: worst_displacement(l), "displacement (max of ux, uy, uz)"),
+                                  (axes[row][1], lambda l: l["err_force"], "shear resultant on x = a/4")):
+            fem = [r for i, r in enumerate(runs) if r["method"] == "fem" and i != ref and load_entry(r, load)]
+            if fem:
+                ys = [100 * max(metric(load_entry(r, load)) or 0, 1e-4) for r in fem]
+                ax.plot([r["time_s"] for r in fem], ys, "ks-", label="FEM h-refinement")
+                for r, y in zip(fem, ys):
+                    ax.annotate(r["mesh"], (r["time_s"], y), fontsize=7)
+            series = {}
+            for r in runs:
+                l = load_entry(r, load) if r["method"] == "dsem" else None
+                if l and metric(l) is not None:
+                    series.setdefault(r["variant"], []).append((r, metric(l)))
+            for name, rs in series.items():
+                rs.sort(key=lambda x: x[0]["layers"])
+                ax.plot([r["time_s"] for r, _ in rs], [100 * max(v, 1e-4) for _, v in rs], "o-" if len(rs) > 1 else "o",
+                        label="DSEM " + name)
                 if len(rs) > 1:
-                    ax.annotate(f"{r['layers']}L", (r["time_s"], 100 * metric(r)), fontsize=7)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("run time [s] (set-up + solve)")
-        ax.set_ylabel("error against the FEM reference [%]")
-        ax.set_title(title, fontsize=10)
-        ax.grid(alpha=0.3, which="both")
-    axes[0].legend(fontsize=7)
+                    for r, v in rs:
+                        ax.annotate(f"{r['layers']} layers", (r["time_s"], 100 * max(v, 1e-4)), fontsize=7)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("run time [s] (set-up + solve)")
+            ax.set_ylabel("error against the FEM reference [%]")
+            ax.set_title(f"{title}, p = {load:g} MPa", fontsize=10)
+            ax.grid(alpha=0.3, which="both")
+    axes[0][0].legend(fontsize=7)
     fig.suptitle(f"Error against run time (reference: {runs[ref]['description']})")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=110)
+    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=100)
     plt.close(fig)
     return "error_vs_time.png"
 
@@ -134,8 +144,9 @@ def plot_plastic(out, report, plastic, runs, shown, load):
     for ax, i, img in zip(axes[0], panels, imgs):
         im = ax.imshow(np.where(img > 0, img, np.nan), origin="lower", extent=[0, 1e3 * plate[0], 0, 1e3 * plate[1]],
                        vmin=0, vmax=vmax, cmap="inferno_r")
-        ax.contour(np.linspace(0, 1e3 * plate[0], RASTER), np.linspace(0, 1e3 * plate[1], RASTER), (img > 0).astype(float),
-                   levels=[0.5], colors="k", linewidths=0.6)
+        if img.max() > 0:
+            ax.contour(np.linspace(0, 1e3 * plate[0], RASTER), np.linspace(0, 1e3 * plate[1], RASTER),
+                       (img > 0).astype(float), levels=[0.5], colors="k", linewidths=0.6)
         title = run_label(runs[i])
         if i != ref:
             ov = next((l["plastic_overlap"] for l in runs[i]["loads"] if l["load_mpa"] == load), None)
@@ -196,7 +207,7 @@ def main(out):
     for load in report["loads_mpa"]:
         figures[("profiles", load)] = plot_profiles(out, report, profiles, runs, shown, load)
         figures[("plastic", load)] = plot_plastic(out, report, plastic, runs, plastic_shown, load)
-    time_plot = plot_error_vs_time(out, runs)
+    time_plot = plot_error_vs_time(out, runs, report["loads_mpa"])
     conv_plot = plot_convergence(out, report, runs)
 
     ref = [r for r in runs if r["method"] == "fem"][-1]

@@ -49,11 +49,13 @@ namespace dsemfem
       "set,s", po::value<std::vector<std::string>>()->composing(),
       "override a scene parameter for every run: 'Subsection/Parameter name = value' (repeatable)")(
       "size", po::value<std::string>()->default_value("default"),
-      "small (1 FEM mesh, the best 3-layer variant; about 1 minute), default (3 FEM meshes, every "
-      "variant, 3 and 5 layers; about 10 minutes on 2 cores) or full (4 meshes, 3 to 9 layers)")(
+      "small (1 FEM mesh, the best 3-layer variant; under a minute), default (4 FEM meshes to "
+      "48x48x4, every variant at 3 layers, the calibrated one at 5; about 10 minutes on 2 cores) or "
+      "full (5 meshes to 60x60x5; calibrated and uniform-filled at 3, 5, 7, 9 layers; hours)")(
       "layers", po::value<std::string>(),
-      "layer counts, e.g. 3,5,7: every variant at the first, layer refinement of the calibrated and "
-      "uniform-filled variants at the others (default by size)")(
+      "layer counts, e.g. 3,5,7: every variant at the first, layer refinement of the calibrated "
+      "variant (and at full size, or when named in --variants, uniform-filled) at the others "
+      "(default by size)")(
       "fem-meshes", po::value<std::string>(),
       "FEM meshes refined in turn until the compared quantities change by < 0.1 %, e.g. 12x12x2,24x24x2 "
       "(default by size); the last one computed is the reference")(

@@ -210,9 +210,9 @@ namespace dsemfem
       {
         options_.fem_meshes = {{{12, 12, 2}}};
         if (size != Size::small)
-          options_.fem_meshes.insert(options_.fem_meshes.end(), {{{24, 24, 2}}, {{36, 36, 3}}});
+          options_.fem_meshes.insert(options_.fem_meshes.end(), {{{24, 24, 2}}, {{36, 36, 3}}, {{48, 48, 4}}});
         if (size == Size::full)
-          options_.fem_meshes.push_back({{48, 48, 4}});
+          options_.fem_meshes.push_back({{60, 60, 5}});
       }
     if (options_.layers.empty())
       options_.layers = size == Size::small ? std::vector<unsigned int>{3}
@@ -243,9 +243,10 @@ namespace dsemfem
           }
         variants_.push_back(*it);
       }
-    // Layer refinement of the best rule and of the seed's baseline (those of them selected).
+    // Layer refinement of the best rule, and (full size) of the seed's baseline, if selected.
     for (const char *name : {"calibrated", "uniform-filled"})
-      if (std::find(names.begin(), names.end(), name) != names.end())
+      if (std::find(names.begin(), names.end(), name) != names.end() &&
+          (size == Size::full || std::string(name) == "calibrated" || !options_.variants.empty()))
         refinement_variants_.push_back(name);
 
     // Every configuration is read and parsed now, so that bad input stops before any output.

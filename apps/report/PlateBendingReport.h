@@ -28,9 +28,9 @@ namespace dsemfem
   public:
     enum class Size
     {
-      small,   // one coarse FEM mesh, the best 3-layer variant (the ctest version)
-      normal,  // three FEM meshes, every 3-layer variant, 5 layers (about 10 minutes on 2 cores)
-      full     // four FEM meshes, 7 and 9 layers as well
+      small,  // one coarse FEM mesh, the best 3-layer variant (the ctest version)
+      normal, // four FEM meshes to 48x48x4, every 3-layer variant, the best at 5 layers (~10 min)
+      full    // five FEM meshes to 60x60x5; the best and the uniform baseline at 5, 7 and 9 layers
     };
 
     // A DSEM variant: a name and the scene overrides that make it.
