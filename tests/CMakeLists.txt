@@ -41,6 +41,15 @@ target_compile_definitions(test_scene PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsem
 add_dependencies(test_scene dsemfem)
 gtest_discover_tests(test_scene DISCOVERY_TIMEOUT 60)
 
+# dsemfem under mpirun (two ranks, through the binary).
+add_executable(test_mpi_runs scene/test_mpi_runs.cpp)
+target_link_libraries(test_mpi_runs PRIVATE dsem_base GTest::gtest_main)
+target_compile_definitions(test_mpi_runs PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                                 DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 MPIEXEC_EXECUTABLE="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_mpi_runs dsemfem)
+gtest_discover_tests(test_mpi_runs DISCOVERY_TIMEOUT 60 PROPERTIES PROCESSORS 2)
+
 # The FEM module (deal.II): constitutive law, statics, dynamics, the FEM scenes through the
 # dsemfem binary. Custom main: MPI is initialised for the parallel::distributed mesh. One BLAS
 # thread: ctest runs two tests at once on two cores, and threaded BLAS then slows MUMPS ~8x.

@@ -5,11 +5,22 @@
 #include "dsem/base/RunFailure.h"
 
 #include <deal.II/base/exceptions.h>
+#include <deal.II/base/mpi.h>
 
 #include <iostream>
 
 namespace dsemfem
 {
+  namespace
+  {
+    // Bad input and failed runs are the same on every MPI rank: rank 0 reports them.
+    bool reports_collective_errors()
+    {
+      return !dealii::Utilities::MPI::job_supports_mpi() ||
+             dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    }
+  } // namespace
+
   int CommandGuard::run(const std::string &program, const std::function<int()> &command)
   {
     try
@@ -18,12 +29,14 @@ namespace dsemfem
       }
     catch (const dsem::InputError &e)
       {
-        std::cerr << program << ": error: " << e.what() << "\n";
+        if (reports_collective_errors())
+          std::cerr << program << ": error: " << e.what() << "\n";
         return dsem::exit_bad_input;
       }
     catch (const dsem::RunFailure &e)
       {
-        std::cerr << program << ": run failed: " << e.what() << "\n";
+        if (reports_collective_errors())
+          std::cerr << program << ": run failed: " << e.what() << "\n";
         return dsem::exit_run_failed;
       }
     catch (const dealii::ExceptionBase &e)

@@ -5,10 +5,17 @@
 #include "dsem/base/InputError.h"
 #include "dsem/system/DsemSimulation.h"
 
+#include <deal.II/base/mpi.h>
+
 namespace dsemfem
 {
   std::unique_ptr<SceneRunner> DsemRunner::make(const Scene &scene)
   {
+    // The DSEM is threaded on one process; several ranks would each run the whole lattice.
+    const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+    if (ranks > 1)
+      throw dsem::InputError("MPI ranks (mpirun -np)", std::to_string(ranks),
+                             "1 for modules = dsem (the lattice runs threaded on one rank; OMP_NUM_THREADS sets the threads)");
     try
       {
         const dsem::DsemSettings settings = DsemSection::parse(scene.prm());

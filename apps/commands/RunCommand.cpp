@@ -98,7 +98,8 @@ namespace dsemfem
       vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
                       : std::filesystem::path("runs") / std::filesystem::path(scene_file).stem();
     dsem::RunFolder folder(out, vm.count("force") > 0, vm.count("quiet") == 0);
-    scene.write_resolved(folder.path("scene.prm"));
+    if (folder.is_writer())
+      scene.write_resolved(folder.path("scene.prm"));
     folder.message("dsemfem run " + scene_file + " -> " + out.string() + " (modules: " + scene.modules().name + ")");
 
     nlohmann::json summary;
@@ -110,7 +111,8 @@ namespace dsemfem
     catch (const dsem::RunFailure &e)
       {
         folder.record_failure(e.what());
-        std::cerr << "dsemfem: run failed: " << e.what() << "\n";
+        if (folder.is_writer())
+          std::cerr << "dsemfem: run failed: " << e.what() << "\n";
         return dsem::exit_run_failed;
       }
     catch (const std::exception &e)

@@ -3,11 +3,43 @@
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
 
+// The C interface only (dsem_base links MPI::MPI_C, not the deprecated C++ bindings).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+
 #include <iostream>
 
 namespace dsem
 {
   namespace fs = std::filesystem;
+
+  namespace
+  {
+    // Rank and size in MPI_COMM_WORLD; 0 and 1 when MPI is not running.
+    std::pair<int, int> mpi_rank_and_size()
+    {
+      int initialized = 0, finalized = 0;
+      MPI_Initialized(&initialized);
+      MPI_Finalized(&finalized);
+      if (!initialized || finalized)
+        return {0, 1};
+      int rank = 0, size = 1;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      MPI_Comm_size(MPI_COMM_WORLD, &size);
+      return {rank, size};
+    }
+
+    void broadcast(std::string &text, int size)
+    {
+      if (size < 2)
+        return;
+      unsigned long n = text.size();
+      MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, 0, MPI_COMM_WORLD);
+      text.resize(n);
+      MPI_Bcast(text.data(), int(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+    }
+  } // namespace
 
   bool RunFolder::is_completed(const fs::path &directory) { return fs::exists(directory / summary_file); }
 
@@ -18,6 +50,32 @@ namespace dsem
 
   RunFolder::RunFolder(const fs::path &directory, bool force, bool echo)
     : directory_(directory), echo_(echo)
+  {
+    // Under mpirun only rank 0 touches the folder (the FEM's ranks write their fields through
+    // collective HDF5 calls into it); the others wait until it exists, and a refusal reaches all.
+    const auto [rank, size] = mpi_rank_and_size();
+    writer_ = rank == 0;
+    std::string error[3];
+    if (writer_)
+      {
+        try
+          {
+            prepare(force);
+          }
+        catch (const InputError &e)
+          {
+            error[0] = e.parameter(), error[1] = e.value(), error[2] = e.allowed();
+            if (error[0].empty())
+              error[0] = "--out";
+          }
+      }
+    for (auto &text : error)
+      broadcast(text, size);
+    if (!error[0].empty())
+      throw InputError(error[0], error[1], error[2]);
+  }
+
+  void RunFolder::prepare(bool force)
   {
     if (fs::exists(directory_))
       {
@@ -46,6 +104,8 @@ namespace dsem
 
   void RunFolder::message(const std::string &line)
   {
+    if (!writer_)
+      return;
     log_ << line << '\n';
     log_.flush();
     if (echo_)
@@ -54,13 +114,15 @@ namespace dsem
 
   void RunFolder::write_summary(const nlohmann::json &summary)
   {
-    AtomicFile::write(path(summary_file), summary.dump(2) + "\n");
+    if (writer_)
+      AtomicFile::write(path(summary_file), summary.dump(2) + "\n");
     completed_ = true;
   }
 
   void RunFolder::record_failure(const std::string &reason)
   {
     message("run failed: " + reason);
-    AtomicFile::write(path(failure_file), reason + "\n");
+    if (writer_)
+      AtomicFile::write(path(failure_file), reason + "\n");
   }
 } // namespace dsem

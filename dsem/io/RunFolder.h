@@ -35,13 +35,20 @@ namespace dsem
     void record_failure(const std::string &reason);
 
     bool completed() const { return completed_; }
+    // Whether this process writes the folder's own files (rank 0 of MPI_COMM_WORLD under mpirun;
+    // log, summary and failure record are written by it alone).
+    bool is_writer() const { return writer_; }
     static bool is_completed(const std::filesystem::path &directory);
     static bool is_run_folder(const std::filesystem::path &directory);
 
   private:
+    // Checks and (re)creates the folder, opens the log. Throws InputError.
+    void prepare(bool force);
+
     std::filesystem::path directory_;
     std::ofstream log_;
     bool echo_;
     bool completed_ = false;
+    bool writer_ = true;
   };
 } // namespace dsem
