@@ -4,6 +4,7 @@ add_library(dsem_base
   base/InputError.cpp
   base/ParameterRange.cpp
   io/AtomicFile.cpp
+  io/CheckpointFile.cpp
   io/CsvWriter.cpp
   io/ProgressLine.cpp
   io/RunFolder.cpp

@@ -7,6 +7,7 @@ add_library(fem
   SolidMechanicsProblem.cpp
   LinearSolver.cpp
   StaticSolver.cpp
+  FemCheckpoint.cpp
   ExplicitDynamics.cpp
   FemPostProcessor.cpp
 )

@@ -132,6 +132,7 @@ namespace fem
     // work of the step, int w (sigma_old + sigma_new)/2 : (eps_p_new - eps_p_old), to the total.
     void commit_history();
     double plastic_dissipation() const { return plastic_dissipation_; }
+    void set_plastic_dissipation(double d) { plastic_dissipation_ = d; } // checkpoints
 
     // ---- assembly -----------------------------------------------------------------------------
     // f_int(u) = int w sigma(u) : B_i (B_i = sym grad phi_i, or its B-bar form), all DoFs (no

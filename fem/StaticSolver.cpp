@@ -20,6 +20,28 @@ namespace fem
     , linear_solver_(problem)
   {}
 
+  StaticSolver::History StaticSolver::history() const
+  {
+    History h{external_work_, total_iterations_, total_cutbacks_, {}};
+    for (const auto i : previous_internal_force_.locally_owned_elements())
+      h.previous_internal_force.push_back(previous_internal_force_(i));
+    return h;
+  }
+
+  void StaticSolver::restore(const History &h)
+  {
+    external_work_ = h.external_work;
+    total_iterations_ = h.total_iterations;
+    total_cutbacks_ = h.total_cutbacks;
+    if (h.previous_internal_force.empty())
+      return;
+    previous_internal_force_.reinit(problem_.locally_owned_dofs(), problem_.mpi_communicator());
+    std::size_t k = 0;
+    for (const auto i : previous_internal_force_.locally_owned_elements())
+      previous_internal_force_(i) = h.previous_internal_force[k++];
+    previous_internal_force_.compress(dealii::VectorOperation::insert);
+  }
+
   double StaticSolver::free_residual_norm(const VectorType &internal_force, const VectorType &external_force,
                                           double &force_scale) const
   {

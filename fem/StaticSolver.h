@@ -44,6 +44,17 @@ namespace fem
 
     explicit StaticSolver(SolidMechanicsProblem &problem);
 
+    // The accounting carried from step to step (checkpoints).
+    struct History
+    {
+      double external_work = 0;
+      unsigned int total_iterations = 0;
+      unsigned int total_cutbacks = 0;
+      std::vector<double> previous_internal_force; // owned entries; empty before the first step
+    };
+    History history() const;
+    void restore(const History &history);
+
     // One Newton solve from problem.time() to t_new without cut-back. On success the state at
     // t_new is committed (solution, history, residual, time); on failure nothing changes.
     NewtonReport solve_increment(double t_new);

@@ -6,6 +6,7 @@
 #include "dsem/io/CsvWriter.h"
 #include "dsem/io/ProgressLine.h"
 #include "fem/ExplicitDynamics.h"
+#include "fem/FemCheckpoint.h"
 #include "fem/FemPostProcessor.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
@@ -131,7 +132,33 @@ namespace dsemfem
     setup_seconds_ = seconds_since(start);
   }
 
+  struct FemRunner::Restart
+  {
+    fem::FemCheckpoint::Content content;
+    std::size_t step = 0; // the load step of this scene the checkpoint is at
+    std::string file;
+  };
+
   FemRunner::~FemRunner() = default;
+
+  void FemRunner::restart_from(const std::string &checkpoint)
+  {
+    const dsem::Analysis &analysis = problem_->model().analysis;
+    if (analysis.type == dsem::Analysis::Type::dynamic)
+      throw dsem::InputError("--restart", checkpoint,
+                             "a static FEM scene (explicit FEM runs are not checkpointed in this version)");
+    auto restart = std::make_unique<Restart>();
+    restart->content = fem::FemCheckpoint::read(checkpoint, *problem_);
+    restart->file = checkpoint;
+    const double t = restart->content.time, dt = analysis.end_time / double(analysis.n_load_steps);
+    const double k = std::round(t / dt);
+    if (std::abs(k * dt - t) > 1e-12 * analysis.end_time || k < 1 || k >= double(analysis.n_load_steps))
+      throw dsem::InputError("--restart", checkpoint,
+                             "a checkpoint at one of this scene's load steps before its end (it is at t = " + format(t) +
+                               "; the steps are multiples of " + format(dt) + " up to " + format(analysis.end_time) + ")");
+    restart->step = static_cast<std::size_t>(k);
+    restart_ = std::move(restart);
+  }
 
   void FemRunner::open_outputs(dsem::RunFolder &folder, bool dynamic)
   {
@@ -273,11 +300,22 @@ namespace dsemfem
       e.balance_error = (e.external_work - e.strain - e.dissipated) / scale;
       return e;
     };
+    std::size_t first_step = 1;
+    if (restart_)
+      {
+        fem::FemCheckpoint::restore(restart_->content, p, solver);
+        first_step = restart_->step + 1;
+        if (is_root_)
+          folder.message("restart from " + restart_->file + " at load step " + std::to_string(restart_->step) +
+                         " (t = " + format(p.time()) + ")");
+      }
     post_->update();
-    record_history(0, 0.0, energies(), {0.0, 0.0});
-    record_fields(folder, 0.0);
+    record_history(first_step - 1, p.time(), energies(), {0.0, 0.0});
+    record_fields(folder, p.time());
+    // Checkpoints with every field output (one rank: see FemCheckpoint).
+    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
     unsigned int max_iterations = 0;
-    for (std::size_t k = 1; k <= n; ++k)
+    for (std::size_t k = first_step; k <= n; ++k)
       {
         const double t = analysis.end_time * double(k) / n;
         const fem::StaticSolver::StepReport step = solver.advance_to(t);
@@ -290,6 +328,8 @@ namespace dsemfem
           record_history(k, t, energies(), {double(step.n_newton_iterations), double(step.n_cutbacks)});
         if (fields)
           record_fields(folder, t);
+        if (fields && checkpoints)
+          fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, solver, k);
         progress.update(k, t, "Newton " + std::to_string(step.n_newton_iterations) + " it");
         if (is_root_ && (step.n_cutbacks > 0 || n <= 50 || fields))
           folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +

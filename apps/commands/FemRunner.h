@@ -13,6 +13,7 @@ namespace fem
 {
   class SolidMechanicsProblem;
   class FemPostProcessor;
+  class FemCheckpoint;
 } // namespace fem
 
 namespace dsem
@@ -32,6 +33,9 @@ namespace dsemfem
     static std::unique_ptr<SceneRunner> make(const Scene &scene);
     ~FemRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
+    // Static scenes on one rank: continue from a checkpoint.h5 of an earlier run of this scene at
+    // one of this scene's load steps. Throws dsem::InputError.
+    void restart_from(const std::string &checkpoint) override;
 
     // One BLAS thread per MPI rank unless the user chose a number: the direct solver's dense
     // kernels are small, and threaded OpenBLAS on cores shared with other work made MUMPS
@@ -59,6 +63,8 @@ namespace dsemfem
     fem::FemSettings settings_;
     std::unique_ptr<fem::SolidMechanicsProblem> problem_;
     std::unique_ptr<fem::FemPostProcessor> post_;
+    struct Restart;
+    std::unique_ptr<Restart> restart_;
     std::vector<unsigned int> line_ids_;
     std::vector<bool> nodal_sections_; // section plane on cell faces: also the nodal-force resultant
     double time_step_ = 0;

@@ -9,7 +9,7 @@ namespace dsemfem
 {
   void SceneRunner::restart_from(const std::string &checkpoint)
   {
-    throw dsem::InputError("--restart", checkpoint, "a scene whose modules write checkpoints (DSEM explicit runs)");
+    throw dsem::InputError("--restart", checkpoint, "a scene whose modules write checkpoints (DSEM explicit runs, FEM static runs)");
   }
 
   std::unique_ptr<SceneRunner> SceneRunner::make(const Scene &scene)

@@ -135,3 +135,54 @@ TEST(Restart, UnstableRunKeepsItsLastGoodState)
   for (double v : read_dataset(out / "checkpoint.h5", "u_z"))
     ASSERT_TRUE(std::isfinite(v));
 }
+
+TEST(Restart, StaticFemPlasticRunIsReproduced)
+{
+  // The clamped plate (J2) on a coarse mesh, 12 steps of 0.5 MPa to 6 MPa: in one go, and 9 steps
+  // (4.5 MPa), checkpoint, restart, 3 more. The plate yields before the checkpoint and keeps
+  // yielding after it. One MPI rank and MUMPS: the same arithmetic, so the results agree to round-off.
+  const fs::path full = folder("fem_full"), first = folder("fem_first"), second = folder("fem_second");
+  const std::string base = "run " + scene_path("fem_clamped_plate.prm") + " --quiet" +
+                           quoted("FEM/subdivisions = 8, 8, 2") + quoted("Output/field outputs = 12");
+  auto r = run_dsemfem(base + " --out " + full.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_dsemfem(base + quoted("Analysis/end time = 0.75") + quoted("Analysis/load steps = 9") + " --out " +
+                  first.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(first / "checkpoint.h5"));
+  r = run_dsemfem(base + " --restart " + (first / "checkpoint.h5").string() + " --out " + second.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream log(second / "log.txt");
+  const std::string log_text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log_text.find("restart from"), std::string::npos) << log_text;
+  for (const char *dataset : {"solution", "residual", "point_history", "scalars"})
+    {
+      const std::vector<double> a = read_dataset(full / "checkpoint.h5", dataset);
+      const std::vector<double> b = read_dataset(second / "checkpoint.h5", dataset);
+      ASSERT_EQ(a.size(), b.size()) << dataset;
+      ASSERT_FALSE(a.empty()) << dataset;
+      double scale = 0, difference = 0;
+      for (std::size_t i = 0; i < a.size(); ++i)
+        scale = std::max(scale, std::abs(a[i])), difference = std::max(difference, std::abs(a[i] - b[i]));
+      EXPECT_LE(difference, 1e-12 * scale) << dataset << " differs after restart";
+    }
+  std::ifstream sa(full / "summary.json"), sb(second / "summary.json"), s1(first / "summary.json");
+  const nlohmann::json ja = nlohmann::json::parse(sa)["results"], jb = nlohmann::json::parse(sb)["results"],
+                       j1 = nlohmann::json::parse(s1)["results"];
+  EXPECT_GT(j1["max_plastic_strain"].get<double>(), 0.0) << "no plasticity before the checkpoint";
+  EXPECT_GT(ja["max_plastic_strain"].get<double>(), j1["max_plastic_strain"].get<double>());
+  for (const char *key : {"max_plastic_strain", "elastic_energy", "plastic_dissipation"})
+    EXPECT_NEAR(ja[key].get<double>(), jb[key].get<double>(), 1e-12 * std::abs(ja[key].get<double>())) << key;
+  // A checkpoint between load steps of the new scene (t = 0.75 with steps of 1/7), or of another
+  // mesh, is refused.
+  const fs::path refused = folder("fem_refused");
+  r = run_dsemfem(base + quoted("Analysis/load steps = 7") + " --restart " + (first / "checkpoint.h5").string() +
+                  " --out " + refused.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("load steps"), std::string::npos) << r.output;
+  r = run_dsemfem("run " + scene_path("fem_clamped_plate.prm") + quoted("FEM/subdivisions = 6, 6, 2") + " --restart " +
+                  (first / "checkpoint.h5").string() + " --out " + refused.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(refused));
+}
