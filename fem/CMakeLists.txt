@@ -9,6 +9,7 @@ add_library(fem
   StaticSolver.cpp
   ExplicitDynamics.cpp
   FemPostProcessor.cpp
+  LinearBuckling.cpp
 )
 target_include_directories(fem PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(fem)

@@ -56,7 +56,21 @@ namespace fem
     double rayleigh_alpha = 0; // C = alpha M + beta K (explicit dynamics)
     double rayleigh_beta = 0;
 
+    // Linear buckling analysis (fem/LinearBuckling) instead of the incremental static run:
+    // prestress from a linear elastic solve with the loads and prescribed displacements at
+    // reference_time (the reference load), then the lowest positive factors lambda of
+    // K phi = lambda (-K_sigma) phi. Buckling load = lambda x reference load.
+    struct Buckling
+    {
+      bool enabled = false;
+      unsigned int n_modes = 4;        // positive buckling factors wanted (lowest first)
+      double reference_time = 1.0;     // pseudo-time of the reference load
+      double tolerance = 1e-10;        // ARPACK relative accuracy of the eigenvalues 1/lambda, (0, 0.01)
+      unsigned int max_iterations = 1000; // ARPACK restart iterations
+    };
+
     std::vector<SampleLine> sample_lines;
     std::vector<Section> sections;
+    Buckling buckling;
   };
 } // namespace fem

@@ -786,7 +786,8 @@ namespace fem
     system_rhs_.add(1.0, free_force);
   }
 
-  void SolidMechanicsProblem::assemble_elastic_stiffness(MatrixType &matrix) const
+  void SolidMechanicsProblem::assemble_elastic_stiffness(MatrixType &matrix,
+                                                         const AffineConstraints<double> *constraints) const
   {
     const LinearElasticity elastic(model_.material.young_modulus, model_.material.poisson_ratio);
     const unsigned int n_dofs = fe_->n_dofs_per_cell();
@@ -815,12 +816,16 @@ namespace fem
                     cell_matrix(i, j) += (b[i] * cb) * dx;
                 }
             }
-          matrix.add(dofs, cell_matrix);
+          if (constraints)
+            constraints->distribute_local_to_global(cell_matrix, dofs, matrix);
+          else
+            matrix.add(dofs, cell_matrix);
         }
     matrix.compress(VectorOperation::add);
   }
 
-  void SolidMechanicsProblem::assemble_geometric_stiffness(MatrixType &matrix) const
+  void SolidMechanicsProblem::assemble_geometric_stiffness(MatrixType &matrix,
+                                                           const AffineConstraints<double> *constraints) const
   {
     const unsigned int n_dofs = fe_->n_dofs_per_cell();
     FEValues<dim> fe_values(mapping_, *fe_, *quadrature_, update_gradients | update_JxW_values);
@@ -850,7 +855,10 @@ namespace fem
                       cell_matrix(i, j) += (sigma_grad * grad[j]) * dx;
                 }
             }
-          matrix.add(dofs, cell_matrix);
+          if (constraints)
+            constraints->distribute_local_to_global(cell_matrix, dofs, matrix);
+          else
+            matrix.add(dofs, cell_matrix);
         }
     matrix.compress(VectorOperation::add);
   }

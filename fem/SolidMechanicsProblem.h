@@ -144,12 +144,16 @@ namespace fem
                          const dealii::AffineConstraints<double> &constraints, VectorType &internal_force);
     const MatrixType &system_matrix() const { return system_matrix_; }
     const VectorType &system_rhs() const { return system_rhs_; }
-    // Unconstrained elastic stiffness (with weights); used for explicit elastic dynamics.
-    void assemble_elastic_stiffness(MatrixType &matrix) const;
+    // Elastic stiffness (with weights); used for explicit elastic dynamics. Unconstrained, or
+    // condensed with `constraints` (constrained rows and columns zero, a positive diagonal).
+    void assemble_elastic_stiffness(MatrixType &matrix,
+                                    const dealii::AffineConstraints<double> *constraints = nullptr) const;
     // Geometric (initial-stress) stiffness from the committed stresses:
-    // K_sigma_ij = int w grad phi_i . sigma . grad phi_j (same component), unconstrained. For
-    // linear buckling: (K + lambda K_sigma) x = 0.
-    void assemble_geometric_stiffness(MatrixType &matrix) const;
+    // K_sigma_ij = int w grad phi_i . sigma . grad phi_j (same component), unconstrained or
+    // condensed with `constraints` (whose diagonal entries of constrained DoFs are then positive;
+    // LinearBuckling zeroes them). For linear buckling: (K + lambda K_sigma) x = 0.
+    void assemble_geometric_stiffness(MatrixType &matrix,
+                                      const dealii::AffineConstraints<double> *constraints = nullptr) const;
     // A matrix with the sparsity of the system (for the two functions above).
     void reinit_matrix(MatrixType &matrix) const;
 

@@ -50,6 +50,7 @@ add_executable(test_fem
   fem/test_fem_static.cpp
   fem/test_fem_dynamics.cpp
   fem/test_fem_scene.cpp
+  fem/test_fem_buckling.cpp
 )
 dsemfem_setup_dealii_target(test_fem)
 target_link_libraries(test_fem fem GTest::gtest)

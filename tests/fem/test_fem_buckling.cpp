@@ -1,0 +1,244 @@
+// FEM linear buckling (fem/LinearBuckling) against plate theory: the simply supported square
+// plate in uniaxial compression, sigma_cr = k pi^2 D / (b^2 t) with k = (m b/a + a/(m b))^2
+// (k = 4 for m = 1 on the square), D = E t^3 / (12 (1 - nu^2)).
+//
+// Model (full plate a x a x t, x, y in [0, a], z in [0, t], Q2 with B-bar, one cell through t):
+//   loaded edges x- and x+: uniform normal pressure p (compression);
+//   edge faces x-, x+, y-, y+: 3D "hard" simple support -- w and the tangential displacement
+//   prescribed on every node of the face to their values in the exact uniform prestress (so the
+//   mode has w = 0 and no tangential motion there, rotation free, while the Poisson thickening
+//   and the in-plane strains are not restrained); the normal in-plane displacement is free;
+//   in-plane rigid motions removed on the mid-plane centre lines: u_x = 0 on x = a/2 and u_y = 0
+//   on y = a/2 (zero in the exact prestress and in every bending mode's mid-plane).
+// So the prestress is exactly uniform, sigma_xx = -p and all other components zero (checked).
+// The dsemfem scene data/scenes/fem_plate_buckling.prm cannot prescribe position-dependent
+// displacements and uses mid-plane line supports instead (docs/validation.md, Buckling).
+#include "dsem/base/InputError.h"
+#include "fem/FemSettings.h"
+#include "fem/LinearBuckling.h"
+#include "fem/SolidMechanicsProblem.h"
+#include "tests/fem/FemTestModels.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+using fem::FemSettings;
+using fem::LinearBuckling;
+using fem::SolidMechanicsProblem;
+using namespace fem_test;
+
+namespace
+{
+  std::string line_box(double x0, double y0, double z0, double x1, double y1, double z1)
+  {
+    std::ostringstream s;
+    s.precision(17);
+    s << "box(" << x0 << ", " << y0 << ", " << z0 << ", " << x1 << ", " << y1 << ", " << z1 << ")";
+    return s.str();
+  }
+
+  // Pressure p_x (positive: compression) on x- and x+, p_y on y- and y+, at t = 1; the in-plane
+  // rigid motions are removed on the mid-plane centre lines.
+  dsem::Model compressed_plate(double a, double t, double p_x, double p_y = 0)
+  {
+    dsem::Model m = steel();
+    m.geometry.origin = {{0, 0, 0}};
+    m.geometry.size = {{a, a, t}};
+    const double z = t / 2;
+    fix(m, line_box(a / 2, 0, z, a / 2, a, z), {{true, false, false}});
+    fix(m, line_box(0, a / 2, z, a, a / 2, z), {{false, true, false}});
+    press(m, "x-", p_x);
+    press(m, "x+", p_x);
+    if (p_y != 0)
+      {
+        press(m, "y-", p_y);
+        press(m, "y+", p_y);
+      }
+    return m;
+  }
+
+  // The support of the four edge faces, on every node of the face: u_z and the tangential
+  // displacement equal their values in the exact uniform prestress (strains e for sigma_xx =
+  // -p_x, sigma_yy = -p_y) times the load factor. The buckling mode then has w = 0 and no
+  // tangential motion on the faces (the 3D "hard" simple support of the Navier solution,
+  // rotation free) while the prestress stays exactly uniform. Measured alternatives at
+  // uniaxial compression: w = 0 alone on the faces fights the Poisson thickening (up to 28% of p
+  // in other stress components near the edges, sigma_cr 2.6% low); w = 0 on a mid-plane line
+  // only is a line support, singular in 3D (sigma_cr / Kirchhoff drifts down with refinement:
+  // 0.993, 0.986, 0.984 on 8, 16, 24 cells per side); the face support without the tangential
+  // condition (Mindlin "soft" support) converges from 0.996 (8) to 0.987 (16).
+  void support_edges(SolidMechanicsProblem &problem, double a, double t, double p_x, double p_y = 0)
+  {
+    const dsem::Model &m = problem.model();
+    const double E = m.material.young_modulus, nu = m.material.poisson_ratio;
+    const std::array<double, 3> e{{(-p_x + nu * p_y) / E, (-p_y + nu * p_x) / E, nu * (p_x + p_y) / E}};
+    for (const char *face : {"x-", "x+", "y-", "y+"})
+      {
+        SolidMechanicsProblem::DisplacementCondition c;
+        c.region = dsem::Region::parse(face);
+        const bool x_face = face[0] == 'x';
+        c.components = {{!x_face, x_face, true}};
+        c.displacement = [e, a, t](const dealii::Point<3> &x, double time, unsigned int component) {
+          const double exact[3] = {e[0] * (x[0] - a / 2), e[1] * (x[1] - a / 2), e[2] * (x[2] - t / 2)};
+          return time * exact[component];
+        };
+        problem.add_displacement_condition(c);
+      }
+  }
+
+  double critical_stress(double E, double nu, double b, double t, double k)
+  {
+    return k * M_PI * M_PI * plate_rigidity(E, nu, t) / (b * b * t);
+  }
+
+  FemSettings plate_settings(unsigned int n_xy, unsigned int n_z)
+  {
+    FemSettings s;
+    s.degree = 2;
+    s.subdivisions = {{n_xy, n_xy, n_z}};
+    return s;
+  }
+} // namespace
+
+TEST(FemLinearBuckling, SimplySupportedSquarePlateInUniaxialCompression)
+{
+  // b/t = 50, Q2 (B-bar), 16 x 16 x 1 cells: 3D hard simple support, so the first-order shear
+  // correction 1 / (1 + pi^2 (m^2 + 1) (t/b)^2 / (6 (1 - nu) kappa)) = 0.9977 (m = 1), 0.9944
+  // (m = 2) is the expected ratio to Kirchhoff. Measured on 8 / 12 / 16 cells per side: mode 1
+  // 1.0014 / 0.9978 / 0.9969 (without B-bar 1.0029 / 0.9992 / 0.9982; 2 cells through the
+  // thickness change it by < 0.03%).
+  const double a = 0.1, t = 0.002, p = 1e6;
+  const double E = 200e9, nu = 0.3;
+  const dsem::Model m = compressed_plate(a, t, p);
+  SolidMechanicsProblem problem(m, plate_settings(16, 1), MPI_COMM_WORLD);
+  support_edges(problem, a, t, p);
+  problem.setup();
+  FemSettings::Buckling settings;
+  settings.n_modes = 3;
+  LinearBuckling buckling(problem, settings);
+  buckling.compute_prestress();
+  // The prestress is exactly uniform uniaxial: sigma_xx = -p, all else zero.
+  double stress_error = 0;
+  for (const auto &cell : problem.dof_handler().active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &q : problem.quadrature_point_data(cell))
+        {
+          dealii::SymmetricTensor<2, 3> exact;
+          exact[0][0] = -p;
+          stress_error = std::max(stress_error, (q->committed_stress - exact).norm() / p);
+        }
+  EXPECT_LT(dealii::Utilities::MPI::max(stress_error, MPI_COMM_WORLD), 1e-9);
+
+  buckling.solve();
+  ASSERT_EQ(buckling.modes().size(), 3u);
+  EXPECT_EQ(buckling.n_nonpositive(), 0u);
+  // Modes m = 1, 2, 3 half-waves along x, one across: k = 4, 6.25, 11.11.
+  const double k[3] = {4.0, 6.25, 100.0 / 9.0};
+  for (unsigned int i = 0; i < 3; ++i)
+    {
+      const double ratio = buckling.modes()[i].factor * p / critical_stress(E, nu, a, t, k[i]);
+      std::printf("square plate, Q2 16x16x1, mode %u: sigma_cr FEM / Kirchhoff = %.5f (residual %.1e)\n", i + 1,
+                  ratio, buckling.modes()[i].residual);
+      EXPECT_NEAR(ratio, 1.0, 0.01) << "mode " << i + 1;
+      EXPECT_LT(buckling.modes()[i].residual, 1e-8);
+    }
+
+  // Mode 1 is w = sin(pi x / a) sin(pi y / a) on the mid-plane (scaled to 1 at the centre).
+  double shape_error = 0;
+  const LinearBuckling::VectorType &phi = buckling.modes()[0].shape;
+  for (const auto dof : problem.locally_owned_dofs())
+    if (problem.dof_component(dof) == 2 && std::abs(problem.support_point(dof)[2] - t / 2) < 1e-12)
+      {
+        const auto &x = problem.support_point(dof);
+        shape_error = std::max(shape_error, std::abs(phi(dof) - std::sin(M_PI * x[0] / a) * std::sin(M_PI * x[1] / a)));
+      }
+  shape_error = dealii::Utilities::MPI::max(shape_error, MPI_COMM_WORLD);
+  std::printf("mode 1 shape: max |w - sin sin| on the mid-plane nodes = %.2e\n", shape_error);
+  EXPECT_LT(shape_error, 1e-2);
+}
+
+TEST(FemLinearBuckling, PlateInTensionHasNoBucklingModeAndConstraintsGiveNoneEither)
+{
+  // The same plate pulled: -K_sigma is negative semi-definite, so no theta > 0 exists; the
+  // constrained DoFs (zero rows of K_sigma) must not produce one either.
+  const double a = 0.1, t = 0.002, p = -1e6;
+  const dsem::Model m = compressed_plate(a, t, p);
+  SolidMechanicsProblem problem(m, plate_settings(6, 1), MPI_COMM_WORLD);
+  support_edges(problem, a, t, p);
+  problem.setup();
+  FemSettings::Buckling settings;
+  settings.n_modes = 4;
+  LinearBuckling buckling(problem, settings);
+  buckling.compute_prestress();
+  buckling.solve();
+  EXPECT_TRUE(buckling.modes().empty());
+  EXPECT_GE(buckling.n_nonpositive(), 4u);
+}
+
+TEST(FemLinearBuckling, RefusesPlasticMaterialAndTooManyModes)
+{
+  dsem::Model m = compressed_plate(0.1, 0.002, 1e6);
+  m.material.plasticity = dsem::PlasticityModel::j2;
+  FemSettings s = plate_settings(2, 1);
+  SolidMechanicsProblem plastic(m, s, MPI_COMM_WORLD);
+  plastic.setup();
+  FemSettings::Buckling settings;
+  try
+    {
+      LinearBuckling buckling(plastic, settings);
+      FAIL();
+    }
+  catch (const dsem::InputError &e)
+    {
+      EXPECT_EQ(e.parameter(), "Material/plasticity");
+    }
+  dsem::Model cube = steel();
+  cube.geometry.size = {{0.1, 0.1, 0.1}};
+  fix(cube, "x-", {{true, true, true}});
+  s.degree = 1;
+  s.subdivisions = {{1, 1, 1}};
+  SolidMechanicsProblem tiny(cube, s, MPI_COMM_WORLD); // 24 DoFs
+  tiny.setup();
+  settings.n_modes = 11;
+  try
+    {
+      LinearBuckling buckling(tiny, settings);
+      FAIL();
+    }
+  catch (const dsem::InputError &e)
+    {
+      EXPECT_EQ(e.parameter(), "Buckling/number of modes");
+    }
+}
+
+TEST(FemLinearBuckling, CompressionWithTransverseTensionFindsThePositiveFactorsAmongNegativeOnes)
+{
+  // sigma_xx = -p, sigma_yy = +p: lambda p ((m/a)^2 - (n/b)^2) t = D pi^2 ((m/a)^2 + (n/b)^2)^2,
+  // lowest at m = 2, n = 1: k = 25/3; the reversed load has the same factors with m and n
+  // swapped, so |theta| comes in +- pairs and the negative ones crowd out half of every request.
+  const double a = 0.1, t = 0.002, p = 1e6;
+  const dsem::Model m = compressed_plate(a, t, p, -p);
+  SolidMechanicsProblem problem(m, plate_settings(12, 1), MPI_COMM_WORLD);
+  support_edges(problem, a, t, p, -p);
+  problem.setup();
+  FemSettings::Buckling settings;
+  settings.n_modes = 2;
+  LinearBuckling buckling(problem, settings);
+  buckling.compute_prestress();
+  buckling.solve();
+  ASSERT_EQ(buckling.modes().size(), 2u);
+  EXPECT_GT(buckling.n_nonpositive(), 0u);
+  const double ratio = buckling.modes()[0].factor * p / critical_stress(200e9, 0.3, a, t, 25.0 / 3.0);
+  // m = 3, n = 1: k = 100/8 = 12.5; m = 3, n = 2: k = 169/5 = 33.8; m = 4, n = 1: 289/15 = 19.3.
+  const double second = buckling.modes()[1].factor * p / critical_stress(200e9, 0.3, a, t, 12.5);
+  std::printf("compression + transverse tension, Q2 12x12x1: sigma_cr FEM / Kirchhoff = %.5f (m = 2), %.5f (m = 3)\n",
+              ratio, second);
+  EXPECT_NEAR(ratio, 1.0, 0.01);
+  EXPECT_NEAR(second, 1.0, 0.01);
+}
