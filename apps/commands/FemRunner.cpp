@@ -7,6 +7,7 @@
 #include "dsem/io/ProgressLine.h"
 #include "fem/ExplicitDynamics.h"
 #include "fem/FemPostProcessor.h"
+#include "fem/LinearBuckling.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
 
@@ -117,6 +118,12 @@ namespace dsemfem
         nodal_sections_.push_back(post_->plane_on_cell_faces(section.axis, section.position));
       }
 
+    if (settings_.buckling.enabled)
+      {
+        if (model.analysis.type == dsem::Analysis::Type::dynamic)
+          throw dsem::InputError("Analysis/type", "dynamic", "static with Buckling/enabled = true");
+        buckling_ = std::make_unique<fem::LinearBuckling>(*problem_, settings_.buckling);
+      }
     if (model.analysis.type == dsem::Analysis::Type::dynamic)
       {
         critical_time_step_ = problem_->critical_time_step();
@@ -251,11 +258,98 @@ namespace dsemfem
                          std::to_string(p.reaction_regions()[i].n_nodes()) + " nodes");
       }
     open_outputs(folder, dynamic);
-    if (dynamic)
+    if (buckling_)
+      run_buckling(folder, summary);
+    else if (dynamic)
       run_dynamic(folder, summary);
     else
       run_static(folder, summary);
     fill_results(summary);
+    if (buckling_)
+      {
+        summary["outputs"]["buckling"] = "buckling.csv";
+        summary["outputs"]["modes"] = p.model().output.write_fields && !buckling_->modes().empty() ? "modes.xdmf" : "";
+      }
+  }
+
+  void FemRunner::run_buckling(dsem::RunFolder &folder, nlohmann::json &summary)
+  {
+    fem::SolidMechanicsProblem &p = *problem_;
+    const fem::FemSettings::Buckling &settings = settings_.buckling;
+    const auto start = Clock::now();
+    post_->update();
+    record_history(0, 0.0, EnergyRow{}, {0.0, 0.0});
+
+    const fem::StaticSolver::StepReport step = buckling_->compute_prestress();
+    EnergyRow e;
+    e.strain = p.elastic_energy();
+    e.external_work = buckling_->prestress_work();
+    e.balance_error = (e.external_work - e.strain) / std::max({std::abs(e.external_work), e.strain, 1e-300});
+    post_->update();
+    record_history(1, settings.reference_time, e, {double(step.n_newton_iterations), double(step.n_cutbacks)});
+    record_fields(folder, settings.reference_time);
+    std::vector<dealii::Tensor<1, 3>> reference_reactions;
+    for (const auto &region : p.reaction_regions())
+      reference_reactions.push_back(p.reaction_force(region));
+    if (is_root_)
+      folder.message("prestress at the reference time " + format(settings.reference_time) + ": " +
+                     std::to_string(step.n_newton_iterations) + " Newton iterations, max von Mises " +
+                     format(post_->max_von_mises()) + " Pa");
+
+    buckling_->solve();
+    const std::vector<fem::LinearBuckling::Mode> &modes = buckling_->modes();
+    const dsem::OutputSettings &out = p.model().output;
+    nlohmann::json factors = nlohmann::json::array(), residuals = nlohmann::json::array();
+    nlohmann::json critical = nlohmann::json::object();
+    for (std::size_t r = 0; r < reference_reactions.size(); ++r)
+      critical[out.reactions[r].name] = nlohmann::json::array();
+    if (is_root_)
+      {
+        std::vector<std::string> columns{"mode", "factor", "residual"};
+        for (const auto &r : out.reactions)
+          for (const char *c : {"fx", "fy", "fz"})
+            columns.push_back(r.name + "_" + c);
+        dsem::CsvWriter csv(folder.path("buckling.csv"), columns);
+        for (std::size_t k = 0; k < modes.size(); ++k)
+          {
+            std::vector<double> row{double(k + 1), modes[k].factor, modes[k].residual};
+            for (const auto &f : reference_reactions)
+              row.insert(row.end(), {modes[k].factor * f[0], modes[k].factor * f[1], modes[k].factor * f[2]});
+            csv.add_row(row);
+          }
+      }
+    for (std::size_t k = 0; k < modes.size(); ++k)
+      {
+        factors.push_back(modes[k].factor);
+        residuals.push_back(modes[k].residual);
+        for (std::size_t r = 0; r < reference_reactions.size(); ++r)
+          {
+            const dealii::Tensor<1, 3> f = modes[k].factor * reference_reactions[r];
+            critical[out.reactions[r].name].push_back({f[0], f[1], f[2]});
+          }
+        if (is_root_)
+          folder.message("buckling mode " + std::to_string(k + 1) + ": factor " + format(modes[k].factor) +
+                         " (residual " + format(modes[k].residual) + ")");
+      }
+    if (is_root_ && modes.empty())
+      folder.message("no positive buckling factor among the " + std::to_string(settings.n_modes) +
+                     " largest eigenvalues: the reference load does not buckle this model");
+    if (out.write_fields && !modes.empty())
+      buckling_->write_modes(folder.directory(), "modes");
+    summary["buckling"] = {{"reference_time", settings.reference_time},
+                           {"modes_requested", settings.n_modes},
+                           {"factors", factors},
+                           {"residuals", residuals},
+                           {"nonpositive_eigenvalues", buckling_->n_nonpositive()},
+                           {"critical_reaction_forces", critical},
+                           {"eigensolver", "ARPACK symmetric Lanczos, OP = K^-1 (-K_sigma), MUMPS"},
+                           {"lanczos_vectors", buckling_->n_arnoldi_vectors()},
+                           {"eigen_tolerance", settings.tolerance},
+                           {"prestress_newton_iterations", step.n_newton_iterations},
+                           {"assembly_s", buckling_->assembly_seconds()},
+                           {"factorization_s", buckling_->factorization_seconds()},
+                           {"eigensolver_s", buckling_->eigensolver_seconds()},
+                           {"solve_s", seconds_since(start) - output_seconds_}};
   }
 
   void FemRunner::run_static(dsem::RunFolder &folder, nlohmann::json &summary)

@@ -1,6 +1,6 @@
 // Runs a scene with modules = fem: the whole body as deal.II finite elements (fem/), static
-// (incremental Newton) or explicit dynamic, writing fields, histories, line samples and the
-// summary into the run folder.
+// (incremental Newton), explicit dynamic, or a linear buckling analysis (subsection Buckling),
+// writing fields, histories, line samples and the summary into the run folder.
 #pragma once
 
 #include "apps/commands/SceneRunner.h"
@@ -13,6 +13,7 @@ namespace fem
 {
   class SolidMechanicsProblem;
   class FemPostProcessor;
+  class LinearBuckling;
 } // namespace fem
 
 namespace dsem
@@ -37,6 +38,9 @@ namespace dsemfem
     FemRunner(const Scene &scene, const fem::FemSettings &settings);
     void run_static(dsem::RunFolder &folder, nlohmann::json &summary);
     void run_dynamic(dsem::RunFolder &folder, nlohmann::json &summary);
+    // Prestress at the reference load (history.csv rows 0 and 1, fields.xdmf), then the buckling
+    // factors (buckling.csv, with the reaction forces scaled to each factor) and modes.xdmf.
+    void run_buckling(dsem::RunFolder &folder, nlohmann::json &summary);
 
     // Energies of one history row: kinetic, strain, work of loads and supports, dissipated.
     struct EnergyRow
@@ -53,6 +57,7 @@ namespace dsemfem
     fem::FemSettings settings_;
     std::unique_ptr<fem::SolidMechanicsProblem> problem_;
     std::unique_ptr<fem::FemPostProcessor> post_;
+    std::unique_ptr<fem::LinearBuckling> buckling_; // only with Buckling/enabled
     std::vector<unsigned int> line_ids_;
     std::vector<bool> nodal_sections_; // section plane on cell faces: also the nodal-force resultant
     double time_step_ = 0;

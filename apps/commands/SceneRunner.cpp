@@ -15,6 +15,10 @@ namespace dsemfem
   std::unique_ptr<SceneRunner> SceneRunner::make(const Scene &scene)
   {
     const SceneModules &modules = scene.modules();
+    // Only the FEM runner does linear buckling; elsewhere the subsection would be ignored silently.
+    if (scene.prm().get_bool({"Buckling"}, "enabled") && !(modules.fem && !modules.dsem && !modules.coupling))
+      throw dsem::InputError("Buckling/enabled", "true", "false unless modules = fem (linear buckling is an FEM analysis)",
+                             "scene '" + scene.file_name() + "'");
     if (modules.dsem && !modules.fem)
       return DsemRunner::make(scene);
     if (modules.fem && !modules.coupling)

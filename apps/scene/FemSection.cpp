@@ -64,6 +64,24 @@ namespace dsemfem
                    "nodal forces (exact discrete equilibrium; planes on cell faces, else NaN).\n"
                    "Example: quarter : x = 0.03");
     s.leave_subsection();
+
+    // Read by the FEM runner only (SceneRunner refuses it for other modules).
+    s.enter_subsection("Buckling");
+    s.declare_bool("enabled", false,
+                   "true: a linear buckling analysis of the FEM model instead of the incremental static\n"
+                   "run (modules = fem, Analysis/type = static, Material/plasticity = none). Prestress =\n"
+                   "the linear elastic solution under the loads and prescribed displacements at the\n"
+                   "reference time (the reference load); then the lowest positive factors lambda of\n"
+                   "K phi = lambda (-K_sigma) phi (ARPACK, K factorised by MUMPS). Buckling load = lambda x\n"
+                   "reference load. Writes buckling.csv, modes.xdmf (Output/write fields) and the\n"
+                   "prestress state (history.csv, fields.xdmf).");
+    s.declare_integer("number of modes", 4, 1, 50, "Lowest positive buckling factors and modes wanted.");
+    s.declare_real("reference time", 1.0, ParameterRange::positive(),
+                   "Pseudo-time [s] at which the load and displacement functions give the reference load.");
+    s.declare_real("eigen tolerance", 1e-10, ParameterRange::open(0.0, 1e-2),
+                   "ARPACK relative accuracy of the eigenvalues theta = 1/lambda.");
+    s.declare_integer("max iterations", 1000, 1, 100000, "ARPACK restart iterations before the run fails (exit 3).");
+    s.leave_subsection();
   }
 
   namespace
@@ -221,6 +239,13 @@ namespace dsemfem
           }
         s.sections.push_back(section);
       }
+
+    const std::vector<std::string> buckling{"Buckling"};
+    s.buckling.enabled = prm.get_bool(buckling, "enabled");
+    s.buckling.n_modes = prm.get_integer(buckling, "number of modes");
+    s.buckling.reference_time = prm.get_double(buckling, "reference time");
+    s.buckling.tolerance = prm.get_double(buckling, "eigen tolerance");
+    s.buckling.max_iterations = prm.get_integer(buckling, "max iterations");
     return s;
   }
 } // namespace dsemfem

@@ -1,5 +1,6 @@
 // Scene subsection FEM: how the deal.II finite-element module solves the scene's model (mesh,
-// element, solvers, damping) and the FEM-only outputs (sample lines, section resultants).
+// element, solvers, damping) and the FEM-only outputs (sample lines, section resultants), and
+// subsection Buckling: a linear buckling analysis of the FEM model instead of the static run.
 #pragma once
 
 #include "apps/scene/SceneSchema.h"

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -166,4 +168,47 @@ TEST(FemScene, LoadAboveCollapseExitsWithCode3AndNoSummary)
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(fs::exists(out / "failure.txt"));
   EXPECT_GE(count_lines(out / "history.csv"), 2u) << "the converged steps stay on disk";
+}
+
+TEST(FemScene, PlateBucklingSceneWritesFactorsModesAndSummary)
+{
+  const fs::path out = fresh_folder("plate_buckling");
+  const Result r = dsemfem("run " + scene("fem_plate_buckling.prm") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char *file : {"summary.json", "buckling.csv", "history.csv", "fields.xdmf", "modes.xdmf",
+                           "modes_mesh.h5", "modes_000001.h5", "modes_000004.h5"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  EXPECT_EQ(count_lines(out / "buckling.csv"), 1u + 4u);
+  const nlohmann::json s = read_json(out / "summary.json");
+  EXPECT_TRUE(s.at("completed").get<bool>());
+  const nlohmann::json &b = s.at("buckling");
+  ASSERT_EQ(b.at("factors").size(), 4u);
+  // Reference load 1 MPa: factor 1 = sigma_cr in MPa; Kirchhoff 4 pi^2 D / (b^2 t) = 289.22 MPa.
+  // The scene's mid-plane line supports give 0.9934 of it on 8 x 8 x 1 cells (docs/validation.md).
+  const double kirchhoff = 4 * M_PI * M_PI * 200e9 * 8e-9 / (12 * 0.91) / (0.01 * 0.002) / 1e6;
+  EXPECT_NEAR(b.at("factors")[0].get<double>() / kirchhoff, 1.0, 0.01);
+  for (std::size_t k = 1; k < 4; ++k)
+    EXPECT_GT(b.at("factors")[k].get<double>(), b.at("factors")[k - 1].get<double>());
+  EXPECT_EQ(s.at("outputs").at("modes"), "modes.xdmf");
+}
+
+TEST(FemScene, BadBucklingInputExitsWithCode2)
+{
+  const fs::path out = fresh_folder("bad_buckling");
+  const std::string plate = scene("fem_plate_buckling.prm");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+    {"--set 'modules = dsem'", "Buckling/enabled"},
+    {"--set 'Buckling/number of modes = 0'", "Buckling/number of modes"},
+    {"--set 'Buckling/reference time = -1'", "Buckling/reference time"},
+    {"--set 'Buckling/eigen tolerance = 0.5'", "Buckling/eigen tolerance"},
+    {"--set 'Material/plasticity = j2'", "Material/plasticity"},
+    {"--set 'Analysis/type = dynamic'", "Analysis/type"},
+  };
+  for (const auto &[arguments, parameter] : cases)
+    {
+      const Result r = dsemfem("run " + plate + " " + arguments + " --out " + out.string());
+      EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.output;
+      EXPECT_NE(r.output.find(parameter), std::string::npos) << "'" << parameter << "' missing in: " << r.output;
+      EXPECT_FALSE(fs::exists(out)) << arguments;
+    }
 }
