@@ -53,7 +53,7 @@ add_executable(test_fem
   fem/test_fem_buckling.cpp
 )
 dsemfem_setup_dealii_target(test_fem)
-target_link_libraries(test_fem fem GTest::gtest)
+target_link_libraries(test_fem fem dsem GTest::gtest) # dsem: the strip buckling comparison
 target_compile_definitions(test_fem PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
                                             DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_fem dsemfem)

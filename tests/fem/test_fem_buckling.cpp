@@ -14,6 +14,8 @@
 // The dsemfem scene data/scenes/fem_plate_buckling.prm cannot prescribe position-dependent
 // displacements and uses mid-plane line supports instead (docs/validation.md, Buckling).
 #include "dsem/base/InputError.h"
+#include "dsem/solvers/StaticNewtonSolver.h"
+#include "dsem/system/DsemSystem.h"
 #include "fem/FemSettings.h"
 #include "fem/LinearBuckling.h"
 #include "fem/SolidMechanicsProblem.h"
@@ -26,6 +28,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <vector>
 #include <sstream>
 
 using fem::FemSettings;
@@ -241,4 +245,142 @@ TEST(FemLinearBuckling, CompressionWithTransverseTensionFindsThePositiveFactorsA
               ratio, second);
   EXPECT_NEAR(ratio, 1.0, 0.01);
   EXPECT_NEAR(second, 1.0, 0.01);
+}
+
+// ---- the uncracked strip: FEM linear buckling against the DSEM quasi-static elastic onset ----
+
+namespace
+{
+  // Steel strip 100 x 40 x 2 mm; loaded ends clamped to rigid platens: x- fixed, x+ moved by
+  // -shortening(t) along x with u_y = u_z = 0; the unloaded edges y-, y+ and the faces are free.
+  dsem::Model strip_model(std::function<double(double)> shortening)
+  {
+    dsem::Model m = steel();
+    m.geometry.size = {{0.1, 0.04, 0.002}};
+    fix(m, "x-", {{true, true, true}});
+    fix(m, "x+", {{false, true, true}});
+    displace(m, "x+", 0, [shortening](double t) { return -shortening(t); });
+    return m;
+  }
+
+  // FEM: Q2 (B-bar), reference shortening 1e-4 m; P_cr = lambda_1 x reaction at x+.
+  double fem_strip_buckling_load(unsigned int nx, unsigned int ny, unsigned int nz, double &factor_2)
+  {
+    dsem::Model m = strip_model([](double t) { return 1e-4 * t; });
+    m.output.reactions.push_back({"platen", dsem::Region::parse("x+")});
+    FemSettings s;
+    s.subdivisions = {{nx, ny, nz}};
+    SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
+    problem.setup();
+    FemSettings::Buckling settings;
+    settings.n_modes = 2;
+    LinearBuckling buckling(problem, settings);
+    buckling.compute_prestress();
+    const double reaction = -problem.reaction_force(problem.reaction_regions()[0])[0];
+    buckling.solve();
+    factor_2 = buckling.modes().at(1).factor / buckling.modes().at(0).factor;
+    return buckling.modes().at(0).factor * reaction;
+  }
+
+  struct SouthwellResult
+  {
+    double load = 0;        // 1 / slope of (w - w0) / P against w - w0
+    double intercept = 0;   // w0 / P_cr in theory
+    double highest_load = 0; // largest P of the fit
+    unsigned int n_points = 0;
+    unsigned int n_steps = 0;
+  };
+
+  // DSEM, 3 layers (centres: L = 1 mm), Newton at increasing platen shortening with a small
+  // constant transverse pressure q0 on z+ as the out-of-plane imperfection. w = transverse
+  // deflection of the centre sphere; w0 its value under q0 alone. For the first mode
+  // w = w0 / (1 - P/P_cr), i.e. (w - w0) / P = (w - w0) / P_cr + w0 / P_cr (Southwell): P_cr is
+  // the inverse slope, fitted by least squares to the points with w >= 2 w0 (P >= P_cr / 2, where
+  // the first mode dominates); the loading stops at w = 10 w0 (P ~ 0.9 P_cr).
+  SouthwellResult dsem_southwell(dsem::BoundaryRule rule, double step)
+  {
+    dsem::Model m = strip_model([](double t) { return t; }); // t = shortening [m]
+    dsem::PressureLoad q;
+    q.face = dsem::Region::parse("z+");
+    q.value = dsem::TimeFunction::constant(5e3); // w0 ~ 1e-6 m = t / 2000
+    m.loads.pressures.push_back(q);
+    dsem::DsemSettings settings;
+    settings.layers = 3;
+    settings.boundary_rule = rule;
+    dsem::DsemSystem system(m, settings);
+    dsem::StaticNewtonSolver solver(system);
+    dsem::VectorField u(system.n_spheres());
+    const std::size_t centre = system.select(dsem::Region::parse("point(0.05, 0.02, 0.001)"), "centre").at(0);
+    const std::vector<std::size_t> platen = system.select(dsem::Region::parse("x+"), "platen");
+    solver.solve(0.0, u);
+    const double w0 = std::abs(u.z[centre]);
+    std::vector<double> x, y, loads;
+    SouthwellResult result;
+    for (unsigned int k = 1; k <= 200; ++k)
+      {
+        const double t = k * step;
+        solver.solve(t, u);
+        ++result.n_steps;
+        const double load = -solver.reaction(t, u, platen)[0];
+        const double w = std::abs(u.z[centre]);
+        if (w >= 2 * w0)
+          {
+            x.push_back(w - w0);
+            y.push_back((w - w0) / load);
+            loads.push_back(load);
+          }
+        if (w >= 10 * w0)
+          break;
+      }
+    const double n = x.size();
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      {
+        sx += x[i];
+        sy += y[i];
+        sxx += x[i] * x[i];
+        sxy += x[i] * y[i];
+      }
+    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    result.load = 1 / slope;
+    result.intercept = (sy - slope * sx) / n;
+    result.highest_load = loads.empty() ? 0 : loads.back();
+    result.n_points = x.size();
+    return result;
+  }
+} // namespace
+
+TEST(StripBuckling, DsemQuasiStaticOnsetAgainstFemLinearBuckling)
+{
+  // FEM reference, converged in the mesh (measured: 20x8x1 22160.6 N, 40x16x1 22082.1 N,
+  // 40x16x2 22095.5 N, 60x24x1 22079.9 N).
+  double ratio_fine = 0, ratio_2 = 0;
+  const double fine = fem_strip_buckling_load(60, 24, 1, ratio_fine);
+  const double fem = fem_strip_buckling_load(40, 16, 1, ratio_2);
+  std::printf("strip FEM: P_cr = %.1f N on 40x16x1, %.1f N on 60x24x1 (lambda_2 / lambda_1 = %.3f)\n", fem, fine,
+              ratio_2);
+  EXPECT_LT(std::abs(fem / fine - 1), 1e-3);
+  // Between the clamped-clamped wide column with the beam stiffness E I and with the plate
+  // stiffness D b (free unloaded edges: anticlastic curvature lets part of nu act).
+  const double beam = 4 * M_PI * M_PI * 200e9 * 0.04 * 8e-9 / 12 / 0.01;
+  EXPECT_GT(fem, beam);
+  EXPECT_LT(fem, beam / (1 - 0.09));
+
+  // DSEM, both boundary rules side by side.
+  std::array<double, 2> dsem{{0, 0}};
+  const std::array<dsem::BoundaryRule, 2> rules{{dsem::BoundaryRule::uniform, dsem::BoundaryRule::calibrated}};
+  for (unsigned int i = 0; i < 2; ++i)
+    {
+      const SouthwellResult r = dsem_southwell(rules[i], 1e-5);
+      dsem[i] = r.load;
+      std::printf("strip DSEM %-10s: Southwell P_cr = %.1f N = %.4f x FEM (%u points, highest P %.1f N, %u steps)\n",
+                  i == 0 ? "uniform" : "calibrated", r.load, r.load / fem, r.n_points, r.highest_load, r.n_steps);
+      EXPECT_GE(r.n_points, 4u);
+      EXPECT_GT(r.intercept, 0.0); // w0 / P_cr
+    }
+  // Acceptance: the calibrated rule within 3%; the uniform rule is far too stiff in bending
+  // (3 layers) and over-predicts the load -- the revision lowers the critical load, as the seed
+  // found.
+  EXPECT_NEAR(dsem[1] / fem, 1.0, 0.03);
+  EXPECT_GT(dsem[0], 1.5 * dsem[1]);
 }
