@@ -1,6 +1,8 @@
 // Run with mpirun -np 2: the plate problem on two ranks equals the same problem on one rank
-// (each rank solves it alone on MPI_COMM_SELF) to 1e-8 relative -- elastic and plastic.
+// (each rank solves it alone on MPI_COMM_SELF) to 1e-8 relative -- elastic and plastic; and the
+// linear buckling factors of a clamped strip (parallel ARPACK and MUMPS).
 #include "fem/FemPostProcessor.h"
+#include "fem/LinearBuckling.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
 #include "tests/fem/FemTestModels.h"
@@ -82,3 +84,46 @@ namespace
 TEST(FemMpi, ElasticPlateOnTwoRanksEqualsOneRank) { compare(false); }
 
 TEST(FemMpi, PlasticPlateOnTwoRanksEqualsOneRank) { compare(true); }
+
+namespace
+{
+  std::vector<double> strip_buckling_factors(MPI_Comm comm, unsigned int &n_cells_owned)
+  {
+    dsem::Model m = steel();
+    m.geometry.size = {{0.1, 0.04, 0.002}};
+    fix(m, "x-", {{true, true, true}});
+    fix(m, "x+", {{false, true, true}});
+    displace(m, "x+", 0, [](double t) { return -1e-4 * t; });
+    FemSettings s;
+    s.subdivisions = {{20, 8, 1}};
+    SolidMechanicsProblem p(m, s, comm);
+    p.setup();
+    fem::FemSettings::Buckling settings;
+    settings.n_modes = 3;
+    fem::LinearBuckling buckling(p, settings);
+    buckling.compute_prestress();
+    buckling.solve();
+    std::vector<double> factors;
+    for (const auto &mode : buckling.modes())
+      factors.push_back(mode.factor);
+    n_cells_owned = p.triangulation().n_locally_owned_active_cells();
+    return factors;
+  }
+} // namespace
+
+TEST(FemMpi, BucklingFactorsOnTwoRanksEqualOneRank)
+{
+  ASSERT_EQ(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpirun -np 2";
+  unsigned int cells_two = 0, cells_one = 0;
+  const std::vector<double> two = strip_buckling_factors(MPI_COMM_WORLD, cells_two);
+  const std::vector<double> one = strip_buckling_factors(MPI_COMM_SELF, cells_one);
+  EXPECT_LT(cells_two, cells_one) << "the mesh must really be split";
+  ASSERT_EQ(one.size(), 3u);
+  ASSERT_EQ(two.size(), 3u);
+  for (unsigned int k = 0; k < 3; ++k)
+    {
+      EXPECT_NEAR(two[k] / one[k], 1.0, 1e-8) << "mode " << k + 1;
+      std::cout << "[ measured ] buckling factor " << k + 1 << ": 1 rank " << one[k] << ", |2 ranks / 1 rank - 1| = "
+                << std::abs(two[k] / one[k] - 1) << std::endl;
+    }
+}
