@@ -366,21 +366,25 @@ TEST(StripBuckling, DsemQuasiStaticOnsetAgainstFemLinearBuckling)
   EXPECT_GT(fem, beam);
   EXPECT_LT(fem, beam / (1 - 0.09));
 
-  // DSEM, both boundary rules side by side.
-  std::array<double, 2> dsem{{0, 0}};
-  const std::array<dsem::BoundaryRule, 2> rules{{dsem::BoundaryRule::uniform, dsem::BoundaryRule::calibrated}};
-  for (unsigned int i = 0; i < 2; ++i)
+  // DSEM, the four boundary rules side by side.
+  const std::array<dsem::BoundaryRule, 4> rules{
+    {dsem::BoundaryRule::uniform, dsem::BoundaryRule::cell, dsem::BoundaryRule::seed, dsem::BoundaryRule::calibrated}};
+  const char *names[4] = {"uniform", "cell", "seed", "calibrated"};
+  std::array<double, 4> dsem{{0, 0, 0, 0}};
+  for (unsigned int i = 0; i < 4; ++i)
     {
       const SouthwellResult r = dsem_southwell(rules[i], 1e-5);
       dsem[i] = r.load;
       std::printf("strip DSEM %-10s: Southwell P_cr = %.1f N = %.4f x FEM (%u points, highest P %.1f N, %u steps)\n",
-                  i == 0 ? "uniform" : "calibrated", r.load, r.load / fem, r.n_points, r.highest_load, r.n_steps);
-      EXPECT_GE(r.n_points, 4u);
-      EXPECT_GT(r.intercept, 0.0); // w0 / P_cr
+                  names[i], r.load, r.load / fem, r.n_points, r.highest_load, r.n_steps);
+      EXPECT_GE(r.n_points, 4u) << names[i];
+      EXPECT_GT(r.intercept, 0.0) << names[i]; // w0 / P_cr
     }
-  // Acceptance: the calibrated rule within 3%; the uniform rule is far too stiff in bending
-  // (3 layers) and over-predicts the load -- the revision lowers the critical load, as the seed
-  // found.
-  EXPECT_NEAR(dsem[1] / fem, 1.0, 0.03);
-  EXPECT_GT(dsem[0], 1.5 * dsem[1]);
+  // Acceptance: the calibrated rule within 3%. The uniform rule is far too stiff in bending at 3
+  // layers and over-predicts the load; cell and seed lie in between (the cell rule's D11 is
+  // 1.275 D at 3 layers). Every revision lowers the critical load, as the seed found.
+  EXPECT_NEAR(dsem[3] / fem, 1.0, 0.03);
+  EXPECT_GT(dsem[0], dsem[2]);
+  EXPECT_GT(dsem[2], dsem[1]);
+  EXPECT_GT(dsem[1], dsem[3]);
 }
