@@ -127,6 +127,10 @@ namespace fem
       theta_scale = std::max(theta_scale, std::abs(minus_geometric.diag_element(dof)) / stiffness.diag_element(dof));
     theta_scale = Utilities::MPI::max(theta_scale, comm);
     const double zero = 1e-10 * theta_scale;
+    modes_.clear();
+    n_nonpositive_ = 0;
+    if (!(theta_scale > 0))
+      return; // no prestress at all (no load at the reference time): nothing can buckle
 
     // Largest |theta| rather than largest theta: when fewer than n_modes positive theta exist
     // (parts in tension, or none under a pulling load), "largest algebraic" asks Lanczos for
@@ -177,7 +181,6 @@ namespace fem
       }
     eigensolver_seconds_ = seconds_since(start);
 
-    modes_.clear();
     n_nonpositive_ = n_request - n_positive;
     VectorType k_phi(owned, comm), a_phi(owned, comm);
     for (unsigned int i = 0; i < n_request; ++i)

@@ -167,7 +167,7 @@ TEST(FemLinearBuckling, SimplySupportedSquarePlateInUniaxialCompression)
   EXPECT_LT(shape_error, 1e-2);
 }
 
-TEST(FemLinearBuckling, PlateInTensionHasNoBucklingModeAndConstraintsGiveNoneEither)
+TEST(FemLinearBuckling, PlateInTensionOrUnloadedHasNoBucklingModeAndConstraintsGiveNoneEither)
 {
   // The same plate pulled: -K_sigma is negative semi-definite, so no theta > 0 exists; the
   // constrained DoFs (zero rows of K_sigma) must not produce one either.
@@ -183,6 +183,17 @@ TEST(FemLinearBuckling, PlateInTensionHasNoBucklingModeAndConstraintsGiveNoneEit
   buckling.solve();
   EXPECT_TRUE(buckling.modes().empty());
   EXPECT_GE(buckling.n_nonpositive(), 4u);
+
+  // Unloaded: K_sigma = 0, no eigenproblem to solve and no mode.
+  const dsem::Model unloaded = compressed_plate(a, t, 0.0);
+  SolidMechanicsProblem idle(unloaded, plate_settings(6, 1), MPI_COMM_WORLD);
+  support_edges(idle, a, t, 0.0);
+  idle.setup();
+  LinearBuckling nothing(idle, settings);
+  nothing.compute_prestress();
+  nothing.solve();
+  EXPECT_TRUE(nothing.modes().empty());
+  EXPECT_EQ(nothing.n_nonpositive(), 0u);
 }
 
 TEST(FemLinearBuckling, RefusesPlasticMaterialAndTooManyModes)

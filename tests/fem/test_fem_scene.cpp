@@ -192,6 +192,28 @@ TEST(FemScene, PlateBucklingSceneWritesFactorsModesAndSummary)
   EXPECT_EQ(s.at("outputs").at("modes"), "modes.xdmf");
 }
 
+TEST(FemScene, StripBucklingSceneScalesThePlatenReaction)
+{
+  const fs::path out = fresh_folder("strip_buckling");
+  const Result r = dsemfem("run " + scene("fem_strip_buckling.prm") + " --set 'Output/write fields = false' --out " +
+                           out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "modes.xdmf"));
+  std::ifstream csv(out / "buckling.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "mode,factor,residual,platen_fx,platen_fy,platen_fz");
+  const nlohmann::json s = read_json(out / "summary.json");
+  const nlohmann::json &b = s.at("buckling");
+  ASSERT_EQ(b.at("factors").size(), 3u);
+  // Critical load = factor x reference reaction; StripBuckling.* gets 22082.1 N on this mesh.
+  const double reference = s.at("results").at("reaction_forces").at("platen")[0].get<double>();
+  const double critical = b.at("critical_reaction_forces").at("platen")[0][0].get<double>();
+  EXPECT_NEAR(critical, b.at("factors")[0].get<double>() * reference, 1e-9 * std::abs(critical));
+  EXPECT_NEAR(-critical, 22082.1, 0.5);
+  EXPECT_EQ(s.at("outputs").at("modes"), "");
+}
+
 TEST(FemScene, BadBucklingInputExitsWithCode2)
 {
   const fs::path out = fresh_folder("bad_buckling");
