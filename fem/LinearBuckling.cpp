@@ -137,47 +137,84 @@ namespace fem
     // members of the cluster at theta = 0 and never converges (measured: 1000 restarts on a plate
     // in tension), while the largest magnitudes are always well separated from it. Negative
     // theta can crowd out positive ones, so the request grows (x2, up to 8 n_modes) while
-    // negatives were returned and positives are missing.
+    // negatives were returned and positives are missing. If negatives still crowd them out
+    // (a tension load whose reverse buckles globally at a far lower load than the local
+    // compression zones buckle), "largest algebraic" is tried with a restart budget of at most
+    // 300; its result is kept when it has more positive theta.
     start = Clock::now();
     const FactorizedInverse inverse(direct);
     using Eigensolver = PArpackSolver<VectorType>;
     const types::global_dof_index n_dofs = problem_.n_dofs();
     std::vector<std::complex<double>> theta;
     std::vector<VectorType> vectors;
+    auto lanczos = [&](const typename Eigensolver::WhichEigenvalues which, const unsigned int n_request,
+                       const unsigned int max_iterations, std::vector<std::complex<double>> &values,
+                       std::vector<VectorType> &modes) {
+      const unsigned int n_lanczos = static_cast<unsigned int>(
+        std::min<types::global_dof_index>(std::max(2 * n_request + 2, 20u), n_dofs - 1));
+      n_arnoldi_vectors_ = n_lanczos;
+      const typename Eigensolver::AdditionalData data(n_lanczos, which, true, 2);
+      SolverControl control(max_iterations, settings_.tolerance);
+      Eigensolver eigensolver(control, comm, data);
+      eigensolver.reinit(owned);
+      values.assign(n_request, 0.0);
+      modes.assign(n_request, VectorType(owned, comm));
+      eigensolver.solve(minus_geometric, stiffness, inverse, values, modes, n_request);
+    };
+    auto count = [&](const std::vector<std::complex<double>> &values, unsigned int &positive, unsigned int &negative) {
+      positive = negative = 0;
+      for (const auto &t : values)
+        {
+          positive += t.real() > zero;
+          negative += t.real() < -zero;
+        }
+    };
     unsigned int n_request = n_wanted, n_positive = 0, n_negative = 0;
+    selection_ = "largest magnitude";
     while (true)
       {
-        const unsigned int n_lanczos = static_cast<unsigned int>(
-          std::min<types::global_dof_index>(std::max(2 * n_request + 2, 20u), n_dofs - 1));
-        n_arnoldi_vectors_ = n_lanczos;
-        const Eigensolver::AdditionalData data(n_lanczos, Eigensolver::largest_magnitude, true, 2);
-        SolverControl control(settings_.max_iterations, settings_.tolerance);
-        Eigensolver eigensolver(control, comm, data);
-        eigensolver.reinit(owned);
-        theta.assign(n_request, 0.0);
-        vectors.assign(n_request, VectorType(owned, comm));
         try
           {
-            eigensolver.solve(minus_geometric, stiffness, inverse, theta, vectors, n_request);
+            lanczos(Eigensolver::largest_magnitude, n_request, settings_.max_iterations, theta, vectors);
           }
         catch (const std::exception &e)
           {
             std::ostringstream s;
-            s << "linear buckling: ARPACK did not deliver the " << n_request << " largest |1/lambda| with " << n_lanczos
-              << " Lanczos vectors in " << settings_.max_iterations
+            s << "linear buckling: ARPACK did not deliver the " << n_request << " largest |1/lambda| with "
+              << n_arnoldi_vectors_ << " Lanczos vectors in " << settings_.max_iterations
               << " iterations (raise Buckling/max iterations or lower the number of modes): " << e.what();
             throw dsem::RunFailure(s.str());
           }
-        n_positive = n_negative = 0;
-        for (const auto &t : theta)
-          {
-            n_positive += t.real() > zero;
-            n_negative += t.real() < -zero;
-          }
+        count(theta, n_positive, n_negative);
         const unsigned int next = 2 * n_request;
         if (n_positive >= n_wanted || n_negative == 0 || next > 8 * n_wanted || 2 * next + 1 >= n_dofs - 1)
           break;
         n_request = next;
+      }
+    if (n_positive < n_wanted && n_negative > 0)
+      {
+        std::vector<std::complex<double>> la_theta;
+        std::vector<VectorType> la_vectors;
+        try
+          {
+            lanczos(Eigensolver::algebraically_largest, n_wanted, std::min(settings_.max_iterations, 300u), la_theta,
+                    la_vectors);
+            unsigned int la_positive = 0, la_negative = 0;
+            count(la_theta, la_positive, la_negative);
+            if (la_positive > n_positive)
+              {
+                theta.swap(la_theta);
+                vectors.swap(la_vectors);
+                n_request = n_wanted;
+                n_positive = la_positive;
+                selection_ = "largest algebraic";
+              }
+          }
+        catch (const std::exception &)
+          {
+            // Not converged: the cluster at zero was reached, i.e. there are not n_modes
+            // positive theta beyond those already found.
+          }
       }
     eigensolver_seconds_ = seconds_since(start);
 

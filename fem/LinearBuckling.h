@@ -63,6 +63,8 @@ namespace fem
     // Eigenvalues of the last ARPACK call that were not buckling modes: theta <= 1e-10 of
     // max_i |K_sigma,ii| / K_ii (zero up to round-off, or negative: the reversed load buckles).
     unsigned int n_nonpositive() const { return n_nonpositive_; }
+    // Which end of the spectrum gave the modes: "largest magnitude" or "largest algebraic".
+    const std::string &selection() const { return selection_; }
     // Lanczos vectors of the last ARPACK call.
     unsigned int n_arnoldi_vectors() const { return n_arnoldi_vectors_; }
     double assembly_seconds() const { return assembly_seconds_; }
@@ -79,6 +81,7 @@ namespace fem
     std::vector<Mode> modes_;
     unsigned int n_nonpositive_ = 0;
     unsigned int n_arnoldi_vectors_ = 0;
+    std::string selection_;
     double prestress_work_ = 0;
     double assembly_seconds_ = 0;
     double factorization_seconds_ = 0;

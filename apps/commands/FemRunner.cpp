@@ -343,6 +343,7 @@ namespace dsemfem
                            {"nonpositive_eigenvalues", buckling_->n_nonpositive()},
                            {"critical_reaction_forces", critical},
                            {"eigensolver", "ARPACK symmetric Lanczos, OP = K^-1 (-K_sigma), MUMPS"},
+                           {"eigenvalue_selection", buckling_->selection()},
                            {"lanczos_vectors", buckling_->n_arnoldi_vectors()},
                            {"eigen_tolerance", settings.tolerance},
                            {"prestress_newton_iterations", step.n_newton_iterations},

@@ -14,6 +14,7 @@
 // The dsemfem scene data/scenes/fem_plate_buckling.prm cannot prescribe position-dependent
 // displacements and uses mid-plane line supports instead (docs/validation.md, Buckling).
 #include "dsem/base/InputError.h"
+#include "dsem/base/RunFailure.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 #include "fem/FemSettings.h"
@@ -26,9 +27,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <vector>
 #include <sstream>
 
@@ -398,4 +401,189 @@ TEST(StripBuckling, DsemQuasiStaticOnsetAgainstFemLinearBuckling)
   EXPECT_GT(dsem[0], dsem[2]);
   EXPECT_GT(dsem[2], dsem[1]);
   EXPECT_GT(dsem[1], dsem[3]);
+}
+
+// ---- DSEM stability onset from the tangent: the equivalent of the FEM eigenproblem ----
+
+namespace
+{
+  // Whether the constrained (free-free) lattice tangent at u is positive definite.
+  bool tangent_positive_definite(const dsem::DsemSystem &system, const dsem::VectorField &u,
+                                 const dsem::LatticeState &state)
+  {
+    const Eigen::SparseMatrix<double> K = system.tangent(u, state, state);
+    std::vector<long> index(system.n_dofs(), -1);
+    long n = 0;
+    for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
+      if (!system.is_constrained(dof))
+        index[dof] = n++;
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int col = 0; col < K.outerSize(); ++col)
+      for (Eigen::SparseMatrix<double>::InnerIterator e(K, col); e; ++e)
+        if (index[e.row()] >= 0 && index[e.col()] >= 0)
+          entries.emplace_back(index[e.row()], index[e.col()], e.value());
+    Eigen::SparseMatrix<double> free(n, n);
+    free.setFromTriplets(entries.begin(), entries.end());
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky(free);
+    return cholesky.info() == Eigen::Success;
+  }
+
+  struct TangentOnset
+  {
+    double load = 0;       // |reaction| at the last stable state
+    double time = 0;       // its load parameter
+    double bracket = 0;    // relative width of the final bracket in t
+    unsigned int n_solves = 0;
+  };
+
+  // Perfect structure (no imperfection): Newton on the geometrically nonlinear lattice at
+  // increasing t, from `first` t_guess in steps of `step` t_guess, until the tangent at
+  // equilibrium is no longer positive definite (the quasi-static elastic stability limit); then
+  // n_bisections (from t = 0 when already the first state is unstable).
+  TangentOnset dsem_tangent_onset(const dsem::Model &m, dsem::BoundaryRule rule, double t_guess,
+                                  const std::string &reaction_region, double first = 0.5, double step = 0.1,
+                                  unsigned int n_bisections = 10)
+  {
+    dsem::DsemSettings settings;
+    settings.layers = 3;
+    settings.boundary_rule = rule;
+    dsem::DsemSystem system(m, settings);
+    dsem::StaticNewtonSolver solver(system);
+    const std::vector<std::size_t> spheres = system.select(dsem::Region::parse(reaction_region), "reaction");
+    dsem::VectorField u(system.n_spheres()), good = u;
+    TangentOnset onset;
+    auto stable_at = [&](double t) {
+      u = good;
+      ++onset.n_solves;
+      try
+        {
+          solver.solve(t, u);
+        }
+      catch (const dsem::RunFailure &)
+        {
+          return false; // a Newton tangent on the way was already indefinite
+        }
+      return tangent_positive_definite(system, u, solver.state());
+    };
+    double t_good = 0, t_bad = 0;
+    for (unsigned int k = 0; k <= 60; ++k)
+      {
+        const double t = (first + step * k) * t_guess;
+        if (!stable_at(t))
+          {
+            t_bad = t;
+            break;
+          }
+        t_good = t;
+        good = u;
+      }
+    if (t_bad == 0)
+      return onset;
+    for (unsigned int i = 0; i < n_bisections; ++i)
+      {
+        const double t = 0.5 * (t_good + t_bad);
+        if (stable_at(t))
+          {
+            t_good = t;
+            good = u;
+          }
+        else
+          t_bad = t;
+      }
+    u = good;
+    solver.solve(t_good, u);
+    onset.time = t_good;
+    onset.bracket = (t_bad - t_good) / t_good;
+    onset.load = std::abs(solver.reaction(t_good, u, spheres)[0]);
+    return onset;
+  }
+} // namespace
+
+// ---- centre-cracked aluminium plate in tension: quarter model ----
+
+namespace
+{
+  // 200 x 100 x 1 mm aluminium (E = 70 GPa, nu = 0.33), through crack of length c at the centre,
+  // perpendicular to the load (x). Quarter model x in [0, 0.1], y in [0, 0.05]: the crack lies
+  // on x = 0.1 for y in [0.05 - c/2, 0.05]; the ligament y in [0, 0.05 - c/2] of that plane is
+  // the symmetry plane (u_x = 0, which also makes the slope dw/dx zero there), y = 0.05 the other
+  // one (u_y = 0); the grip x- is clamped and pulled along -x by pull(t). Only modes symmetric
+  // about both planes are represented.
+  dsem::Model cracked_quarter(double c, std::function<double(double)> pull)
+  {
+    dsem::Model m = steel();
+    m.material.young_modulus = 70e9;
+    m.material.poisson_ratio = 0.33;
+    m.material.density = 2700;
+    m.geometry.size = {{0.1, 0.05, 0.001}};
+    fix(m, "x-", {{false, true, true}});
+    displace(m, "x-", 0, [pull](double t) { return -pull(t); });
+    fix(m, line_box(0.1, 0, 0, 0.1, 0.05 - c / 2, 0.001), {{true, false, false}});
+    fix(m, "y+", {{false, true, false}});
+    return m;
+  }
+
+  // Critical far-field stress (full plate: reaction of the quarter / (W/2 t)).
+  double fem_cracked_critical_stress(double c, unsigned int nx, unsigned int ny, double &factor_2)
+  {
+    dsem::Model m = cracked_quarter(c, [](double t) { return 1e-4 * t; });
+    m.output.reactions.push_back({"grip", dsem::Region::parse("x-")});
+    FemSettings s;
+    s.subdivisions = {{nx, ny, 1}};
+    SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
+    problem.setup();
+    FemSettings::Buckling settings;
+    settings.n_modes = 2;
+    LinearBuckling buckling(problem, settings);
+    buckling.compute_prestress();
+    const double reaction = problem.reaction_force(problem.reaction_regions()[0])[0]; // pulls: > 0 on x-? sign below
+    buckling.solve();
+    if (buckling.modes().size() < 2)
+      return std::numeric_limits<double>::quiet_NaN();
+    factor_2 = buckling.modes()[1].factor / buckling.modes()[0].factor;
+    return buckling.modes()[0].factor * std::abs(reaction) / (0.05 * 0.001);
+  }
+} // namespace
+
+TEST(CrackedPlateBuckling, FemFindsTheLocalFlankModeUnderTension)
+{
+  // Under tension the reversed load buckles the plate globally at a far lower |load| than the
+  // compressed crack flanks buckle, so the negative 1/lambda crowd out the positive ones in the
+  // largest-magnitude request and the largest-algebraic fallback has to find them. Reference:
+  // the same model on 80 x 40 x 1 cells, 218.05 MPa (c = 40 mm; c = 20 mm: 40x20 961.7 MPa,
+  // 80x40 949.2 MPa).
+  double ratio_2 = 0;
+  const double sigma = fem_cracked_critical_stress(0.04, 40, 20, ratio_2);
+  std::printf("cracked plate c = 40 mm, FEM quarter 40x20x1: sigma_cr = %.3f MPa (lambda_2 / lambda_1 = %.3f)\n",
+              sigma / 1e6, ratio_2);
+  EXPECT_NEAR(sigma / 218.046e6, 1.0, 0.01);
+  EXPECT_GT(ratio_2, 1.0);
+}
+
+// Long (about 5-12 min per case on one core, 183k DoFs): run with --gtest_also_run_disabled_tests.
+TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetAgainstFem)
+{
+  struct Case
+  {
+    double crack;
+    dsem::BoundaryRule rule;
+    const char *name;
+    double fem;     // sigma_cr of the FEM quarter model on 80 x 40 x 1 cells [Pa]
+    double t_guess; // grip pull near the onset [m]
+  };
+  // FEM: lambda x 1e-4 m of pull; the uniform rule is expected ~2x stiffer in bending.
+  const std::vector<Case> cases{{0.02, dsem::BoundaryRule::calibrated, "calibrated", 949.232e6, 1.55e-3},
+                                {0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4}};
+  for (const Case &c : cases)
+    {
+      const dsem::Model m = cracked_quarter(c.crack, [](double t) { return t; });
+      const auto start = std::chrono::steady_clock::now();
+      const TangentOnset r = dsem_tangent_onset(m, c.rule, c.t_guess, "x-", 0.9, 0.05, 7);
+      const double sigma = r.load / (0.05 * 0.001);
+      std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %u solves, "
+                  "%.0f s)\n",
+                  c.crack * 1e3, c.name, sigma / 1e6, sigma / c.fem, r.time, r.bracket, r.n_solves,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      std::fflush(stdout);
+    }
 }

@@ -211,6 +211,7 @@ TEST(FemScene, StripBucklingSceneScalesThePlatenReaction)
   const double critical = b.at("critical_reaction_forces").at("platen")[0][0].get<double>();
   EXPECT_NEAR(critical, b.at("factors")[0].get<double>() * reference, 1e-9 * std::abs(critical));
   EXPECT_NEAR(-critical, 22082.1, 0.5);
+  EXPECT_EQ(b.at("eigenvalue_selection"), "largest magnitude");
   EXPECT_EQ(s.at("outputs").at("modes"), "");
 }
 
