@@ -364,45 +364,6 @@ namespace
   }
 } // namespace
 
-TEST(StripBuckling, DsemQuasiStaticOnsetAgainstFemLinearBuckling)
-{
-  // FEM reference, converged in the mesh (measured: 20x8x1 22160.6 N, 40x16x1 22082.1 N,
-  // 40x16x2 22095.5 N, 60x24x1 22079.9 N).
-  double ratio_fine = 0, ratio_2 = 0;
-  const double fine = fem_strip_buckling_load(60, 24, 1, ratio_fine);
-  const double fem = fem_strip_buckling_load(40, 16, 1, ratio_2);
-  std::printf("strip FEM: P_cr = %.1f N on 40x16x1, %.1f N on 60x24x1 (lambda_2 / lambda_1 = %.3f)\n", fem, fine,
-              ratio_2);
-  EXPECT_LT(std::abs(fem / fine - 1), 1e-3);
-  // Between the clamped-clamped wide column with the beam stiffness E I and with the plate
-  // stiffness D b (free unloaded edges: anticlastic curvature lets part of nu act).
-  const double beam = 4 * M_PI * M_PI * 200e9 * 0.04 * 8e-9 / 12 / 0.01;
-  EXPECT_GT(fem, beam);
-  EXPECT_LT(fem, beam / (1 - 0.09));
-
-  // DSEM, the four boundary rules side by side.
-  const std::array<dsem::BoundaryRule, 4> rules{
-    {dsem::BoundaryRule::uniform, dsem::BoundaryRule::cell, dsem::BoundaryRule::seed, dsem::BoundaryRule::calibrated}};
-  const char *names[4] = {"uniform", "cell", "seed", "calibrated"};
-  std::array<double, 4> dsem{{0, 0, 0, 0}};
-  for (unsigned int i = 0; i < 4; ++i)
-    {
-      const SouthwellResult r = dsem_southwell(rules[i], 1e-5);
-      dsem[i] = r.load;
-      std::printf("strip DSEM %-10s: Southwell P_cr = %.1f N = %.4f x FEM (%u points, highest P %.1f N, %u steps)\n",
-                  names[i], r.load, r.load / fem, r.n_points, r.highest_load, r.n_steps);
-      EXPECT_GE(r.n_points, 4u) << names[i];
-      EXPECT_GT(r.intercept, 0.0) << names[i]; // w0 / P_cr
-    }
-  // Acceptance: the calibrated rule within 3%. The uniform rule is far too stiff in bending at 3
-  // layers and over-predicts the load; cell and seed lie in between (the cell rule's D11 is
-  // 1.275 D at 3 layers). Every revision lowers the critical load, as the seed found.
-  EXPECT_NEAR(dsem[3] / fem, 1.0, 0.03);
-  EXPECT_GT(dsem[0], dsem[2]);
-  EXPECT_GT(dsem[2], dsem[1]);
-  EXPECT_GT(dsem[1], dsem[3]);
-}
-
 // ---- DSEM stability onset from the tangent: the equivalent of the FEM eigenproblem ----
 
 namespace
@@ -498,6 +459,56 @@ namespace
     return onset;
   }
 } // namespace
+
+TEST(StripBuckling, DsemQuasiStaticOnsetAgainstFemLinearBuckling)
+{
+  // FEM reference, converged in the mesh (measured: 20x8x1 22160.6 N, 40x16x1 22082.1 N,
+  // 40x16x2 22095.5 N, 60x24x1 22079.9 N).
+  double ratio_fine = 0, ratio_2 = 0;
+  const double fine = fem_strip_buckling_load(60, 24, 1, ratio_fine);
+  const double fem = fem_strip_buckling_load(40, 16, 1, ratio_2);
+  std::printf("strip FEM: P_cr = %.1f N on 40x16x1, %.1f N on 60x24x1 (lambda_2 / lambda_1 = %.3f)\n", fem, fine,
+              ratio_2);
+  EXPECT_LT(std::abs(fem / fine - 1), 1e-3);
+  // Between the clamped-clamped wide column with the beam stiffness E I and with the plate
+  // stiffness D b (free unloaded edges: anticlastic curvature lets part of nu act).
+  const double beam = 4 * M_PI * M_PI * 200e9 * 0.04 * 8e-9 / 12 / 0.01;
+  EXPECT_GT(fem, beam);
+  EXPECT_LT(fem, beam / (1 - 0.09));
+
+  // DSEM, the four boundary rules side by side.
+  const std::array<dsem::BoundaryRule, 4> rules{
+    {dsem::BoundaryRule::uniform, dsem::BoundaryRule::cell, dsem::BoundaryRule::seed, dsem::BoundaryRule::calibrated}};
+  const char *names[4] = {"uniform", "cell", "seed", "calibrated"};
+  std::array<double, 4> dsem{{0, 0, 0, 0}};
+  for (unsigned int i = 0; i < 4; ++i)
+    {
+      const SouthwellResult r = dsem_southwell(rules[i], 1e-5);
+      dsem[i] = r.load;
+      std::printf("strip DSEM %-10s: Southwell P_cr = %.1f N = %.4f x FEM (%u points, highest P %.1f N, %u steps)\n",
+                  names[i], r.load, r.load / fem, r.n_points, r.highest_load, r.n_steps);
+      EXPECT_GE(r.n_points, 4u) << names[i];
+      EXPECT_GT(r.intercept, 0.0) << names[i]; // w0 / P_cr
+    }
+  // Acceptance: the calibrated rule within 3%. The uniform rule is far too stiff in bending at 3
+  // layers and over-predicts the load; cell and seed lie in between (the cell rule's D11 is
+  // 1.275 D at 3 layers). Every revision lowers the critical load, as the seed found.
+  EXPECT_NEAR(dsem[3] / fem, 1.0, 0.03);
+  EXPECT_GT(dsem[0], dsem[2]);
+  EXPECT_GT(dsem[2], dsem[1]);
+  EXPECT_GT(dsem[1], dsem[3]);
+
+  // The second onset criterion (used for the cracked plate): loss of positive definiteness of
+  // the tangent of the perfect strip, calibrated rule; the FEM factor x 1e-4 m is the guess.
+  const dsem::Model perfect = strip_model([](double t) { return t; });
+  const TangentOnset onset =
+    dsem_tangent_onset(perfect, dsem::BoundaryRule::calibrated, 1.365e-4, "x+", 0.9, 0.05, 7);
+  std::printf("strip DSEM calibrated, tangent onset: P_cr = %.1f N = %.4f x FEM = %.4f x Southwell (bracket %.1e, "
+              "%u solves)\n",
+              onset.load, onset.load / fem, onset.load / dsem[3], onset.bracket, onset.n_solves);
+  EXPECT_NEAR(onset.load / fem, 1.0, 0.03);
+  EXPECT_NEAR(onset.load / dsem[3], 1.0, 0.01);
+}
 
 // ---- centre-cracked aluminium plate in tension: quarter model ----
 
