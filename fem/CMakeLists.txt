@@ -10,6 +10,7 @@ add_library(fem
   FemCheckpoint.cpp
   ExplicitDynamics.cpp
   FemPostProcessor.cpp
+  LinearBuckling.cpp
 )
 target_include_directories(fem PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(fem)
