@@ -1,1 +1,10 @@
-# coupling: bridging-overlap DSEM/FEM coupling (filled by the coupling issue).
+# coupling: bridging-overlap DSEM/FEM coupling (DESIGN §5). Few deal.II translation units on
+# purpose (each costs ~30-40 s and ~1.5-1.9 GB to compile): OverlapWeights is deal.II-free.
+add_library(coupling
+  OverlapWeights.cpp
+  HybridProblem.cpp
+  HybridStaticSolver.cpp
+)
+target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
+dsemfem_setup_dealii_target(coupling)
+target_link_libraries(coupling fem dsem)

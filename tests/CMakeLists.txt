@@ -74,3 +74,12 @@ target_compile_definitions(test_reliability PRIVATE DSEMFEM_BINARY="$<TARGET_FIL
                                                     DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_reliability dsemfem)
 gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)
+
+# The hybrid coupling (coupling/): weights, input checks, static patch test and plate; the patch
+# test also on two MPI ranks (FE distributed, lattice on rank 0).
+add_executable(test_coupling fem/fem_test_main.cpp coupling/test_coupling_static.cpp)
+dsemfem_setup_dealii_target(test_coupling)
+target_link_libraries(test_coupling coupling GTest::gtest)
+target_compile_definitions(test_coupling PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                                 DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_coupling DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -1,0 +1,36 @@
+// How a hybrid scene joins its DSEM region to the FEM rest of the body (scene subsection
+// Coupling, DESIGN §5). Plain data without deal.II, filled by apps/scene/CouplingSection or by code.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace coupling
+{
+  struct CouplingSettings
+  {
+    // Shape of the DSEM weight w_D across the overlap band, as a function of xi in [0, 1]
+    // (0 at the band's FEM edge, 1 at its DSEM edge): linear w = xi; smooth w = 3 xi^2 - 2 xi^3
+    // (zero slope at both edges, so the blended stiffness has no kink there).
+    enum class Profile
+    {
+      linear,
+      smooth
+    };
+
+    // The DSEM region: an axis-aligned box inside the body (the overlap band included). Its faces
+    // must lie on FE cell faces; the band runs along every face that is not on the body surface.
+    std::array<double, 3> dsem_lower{{0, 0, 0}};
+    std::array<double, 3> dsem_upper{{0, 0, 0}};
+    std::string dsem_region_text; // as written in the scene, for messages
+    double overlap_width = 0;     // [m], a whole number (>= 1) of FE cells
+    Profile profile = Profile::linear;
+    // Weights in the band are kept in [floor, 1 - floor], so that no overlap sphere or node
+    // loses its mass or stiffness completely (zero-energy modes where a weight vanishes).
+    double weight_floor = 0.05;
+
+    // Static hybrid Newton: ||reduced residual|| <= tolerance x force scale.
+    double tolerance = 1e-10;
+    unsigned int max_iterations = 20;
+  };
+} // namespace coupling

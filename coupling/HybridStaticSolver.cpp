@@ -1,0 +1,307 @@
+#include "coupling/HybridStaticSolver.h"
+
+#include "dsem/base/RunFailure.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace coupling
+{
+  namespace
+  {
+    std::vector<double> gather_all_doubles(const std::vector<double> &local, MPI_Comm comm, bool is_root)
+    {
+      int n_ranks = 1;
+      MPI_Comm_size(comm, &n_ranks);
+      const int n = static_cast<int>(local.size());
+      std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
+      MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+      std::vector<double> all;
+      if (is_root)
+        {
+          for (int r = 1; r < n_ranks; ++r)
+            offsets[r] = offsets[r - 1] + counts[r - 1];
+          all.resize(offsets.back() + counts.back());
+        }
+      MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm);
+      return all;
+    }
+
+    double norm2(const std::vector<double> &v)
+    {
+      double s = 0;
+      for (double x : v)
+        s += x * x;
+      return std::sqrt(s);
+    }
+  } // namespace
+
+  HybridStaticSolver::HybridStaticSolver(HybridProblem &problem, Lattice lattice)
+    : problem_(problem), lattice_(lattice)
+  {
+    build_reduced_system();
+  }
+
+  HybridStaticSolver::~HybridStaticSolver() = default;
+
+  void HybridStaticSolver::build_reduced_system()
+  {
+    fem::SolidMechanicsProblem &fem = problem_.fem();
+    const MPI_Comm comm = problem_.communicator();
+    const bool root = problem_.is_root();
+
+    // FE stiffness (weighted, unconstrained) and the supported DoFs, gathered on root.
+    fem::SolidMechanicsProblem::MatrixType K;
+    fem.assemble_elastic_stiffness(K);
+    std::vector<double> local;
+    for (const auto row : fem.locally_owned_dofs())
+      for (auto entry = K.begin(row); entry != K.end(row); ++entry)
+        if (entry->value() != 0.0)
+          local.insert(local.end(), {double(row), double(entry->column()), entry->value()});
+    const std::vector<double> triplets = gather_all_doubles(local, comm, root);
+    local.clear();
+    for (const auto &d : fem.dirichlet_dofs())
+      local.push_back(double(d.dof));
+    const std::vector<double> supported = gather_all_doubles(local, comm, root);
+
+    long counts[3] = {0, 0, 0};
+    if (root)
+      {
+        const std::size_t n_fem = fem.n_dofs();
+        const dsem::DsemSystem &dsem = problem_.dsem();
+        std::vector<Eigen::Triplet<double>> t;
+        std::vector<double> diagonal(n_fem, 0.0);
+        double largest = 0;
+        for (std::size_t i = 0; i < triplets.size(); i += 3)
+          {
+            const auto r = static_cast<Eigen::Index>(triplets[i]), c = static_cast<Eigen::Index>(triplets[i + 1]);
+            t.emplace_back(r, c, triplets[i + 2]);
+            if (r == c)
+              diagonal[r] += triplets[i + 2], largest = std::max(largest, std::abs(triplets[i + 2]));
+          }
+        Eigen::SparseMatrix<double> K_fem(n_fem, n_fem);
+        K_fem.setFromTriplets(t.begin(), t.end());
+        t.clear();
+
+        std::vector<std::uint8_t> is_supported(n_fem, 0);
+        for (double d : supported)
+          is_supported[static_cast<std::size_t>(d)] = 1;
+        // Unknowns: free FE DoFs with stiffness (cells outside the core touch them), then free
+        // lattice DoFs. DoFs only core cells touch have an exactly zero row (w_F = 0 there).
+        fem_unknown_.assign(n_fem, -1);
+        long n = 0;
+        for (std::size_t i = 0; i < n_fem; ++i)
+          {
+            if (std::abs(diagonal[i]) <= 1e-14 * largest)
+              {
+                ++n_inactive_;
+                continue;
+              }
+            if (!is_supported[i])
+              fem_unknown_[i] = n++;
+          }
+        n_fem_unknowns_ = static_cast<std::size_t>(n);
+        const std::size_t n_dsem = dsem.n_dofs();
+        dsem_unknown_.assign(n_dsem, -1);
+        for (std::size_t dof = 0; dof < n_dsem; ++dof)
+          if (problem_.tie_number(dof / 3) < 0 && !dsem.is_constrained(dof))
+            dsem_unknown_[dof] = n++;
+        n_unknowns_ = static_cast<std::size_t>(n);
+
+        // P maps the unknowns to all DoFs (FE first, then the lattice); tied rows are G.
+        std::vector<Eigen::Triplet<double>> p;
+        for (std::size_t i = 0; i < n_fem; ++i)
+          if (fem_unknown_[i] >= 0)
+            p.emplace_back(i, fem_unknown_[i], 1.0);
+        for (std::size_t dof = 0; dof < n_dsem; ++dof)
+          {
+            if (dsem_unknown_[dof] >= 0)
+              p.emplace_back(n_fem + dof, dsem_unknown_[dof], 1.0);
+            const long k = problem_.tie_number(dof / 3);
+            if (k >= 0)
+              for (const auto &e : problem_.tie_rows()[3 * k + dof % 3])
+                if (fem_unknown_[e.dof] >= 0)
+                  p.emplace_back(n_fem + dof, fem_unknown_[e.dof], e.value);
+          }
+        Eigen::SparseMatrix<double> P(n_fem + n_dsem, n_unknowns_);
+        P.setFromTriplets(p.begin(), p.end());
+
+        const dsem::LatticeState state = dsem.initial_state();
+        dsem_tangent_ = dsem.tangent(dsem::VectorField(dsem.n_spheres()), state, state);
+        // diag(K_F, K_D) as one matrix.
+        for (int k = 0; k < K_fem.outerSize(); ++k)
+          for (Eigen::SparseMatrix<double>::InnerIterator it(K_fem, k); it; ++it)
+            t.emplace_back(it.row(), it.col(), it.value());
+        for (int k = 0; k < dsem_tangent_.outerSize(); ++k)
+          for (Eigen::SparseMatrix<double>::InnerIterator it(dsem_tangent_, k); it; ++it)
+            t.emplace_back(n_fem + it.row(), n_fem + it.col(), it.value());
+        Eigen::SparseMatrix<double> K_all(n_fem + n_dsem, n_fem + n_dsem);
+        K_all.setFromTriplets(t.begin(), t.end());
+        const Eigen::SparseMatrix<double> K_reduced = P.transpose() * (K_all * P);
+        cholesky_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
+        cholesky_->compute(K_reduced);
+        counts[0] = cholesky_->info() == Eigen::Success ? 1 : 0;
+        counts[1] = static_cast<long>(n_unknowns_);
+        counts[2] = static_cast<long>(n_fem_unknowns_);
+      }
+    MPI_Bcast(counts, 3, MPI_LONG, 0, comm);
+    if (!counts[0])
+      throw dsem::RunFailure("hybrid static solve: the coupled stiffness is not positive definite (supports that "
+                             "do not remove every rigid motion, or a zero-energy mode where a weight vanishes)");
+    n_unknowns_ = static_cast<std::size_t>(counts[1]);
+    n_fem_unknowns_ = static_cast<std::size_t>(counts[2]);
+  }
+
+  HybridStaticSolver::Residual HybridStaticSolver::residual(double t)
+  {
+    fem::SolidMechanicsProblem &fem = problem_.fem();
+    const bool root = problem_.is_root();
+    Residual result;
+
+    fem::SolidMechanicsProblem::VectorType u = fem.solution();
+    fem.apply_prescribed_values(t, u);
+    fem.set_solution(u);
+    fem::SolidMechanicsProblem::VectorType f_int, f_ext;
+    fem.compute_internal_force(fem.ghosted_solution(), f_int);
+    fem.external_force(t, f_ext);
+    const std::vector<double> u_fem = problem_.gather(fem.solution());
+    const std::vector<double> fi_fem = problem_.gather(f_int);
+    const std::vector<double> fe_fem = problem_.gather(f_ext);
+
+    double norms[3] = {0, 0, 0};
+    if (root)
+      {
+        const dsem::DsemSystem &dsem = problem_.dsem();
+        dsem::VectorField &u_dsem = problem_.dsem_displacement();
+        dsem.apply_displacement_constraints(t, u_dsem);
+        problem_.tie_spheres(u_fem, u_dsem);
+        const std::size_t n_s = dsem.n_spheres();
+        // Force the lattice exerts on the spheres, f = -dW/du.
+        std::vector<double> f_dsem(3 * n_s, 0.0);
+        if (lattice_ == Lattice::linearised)
+          {
+            Eigen::VectorXd x(3 * n_s);
+            for (std::size_t s = 0; s < n_s; ++s)
+              for (int c = 0; c < 3; ++c)
+                x[3 * s + c] = u_dsem.component(c)[s];
+            const Eigen::VectorXd f = -(dsem_tangent_ * x);
+            for (std::size_t i = 0; i < 3 * n_s; ++i)
+              f_dsem[i] = f[i];
+          }
+        else
+          {
+            dsem::VectorField f(n_s);
+            const dsem::LatticeState state = dsem.initial_state();
+            dsem::LatticeState trial = state;
+            dsem.internal_forces(u_dsem, f, state, trial);
+            for (std::size_t s = 0; s < n_s; ++s)
+              for (int c = 0; c < 3; ++c)
+                f_dsem[3 * s + c] = f.component(c)[s];
+          }
+        dsem::VectorField load(n_s);
+        problem_.dsem_external_force(t, load);
+
+        // Resistance minus load on every DoF; tied rows carried to the FE DoFs by G^T.
+        const std::size_t n_fem = u_fem.size();
+        result.dsem_full.assign(3 * n_s, 0.0);
+        std::vector<double> int_fem = fi_fem, ext_fem = fe_fem, int_dsem(3 * n_s), ext_dsem(3 * n_s);
+        for (std::size_t s = 0; s < n_s; ++s)
+          for (int c = 0; c < 3; ++c)
+            {
+              const std::size_t dof = 3 * s + c;
+              int_dsem[dof] = -f_dsem[dof];
+              ext_dsem[dof] = load.component(c)[s];
+              result.dsem_full[dof] = int_dsem[dof] - ext_dsem[dof];
+              const long k = problem_.tie_number(s);
+              if (k >= 0)
+                for (const auto &e : problem_.tie_rows()[3 * k + c])
+                  {
+                    int_fem[e.dof] += e.value * int_dsem[dof];
+                    ext_fem[e.dof] += e.value * ext_dsem[dof];
+                  }
+            }
+        result.fem_full.resize(n_fem);
+        for (std::size_t i = 0; i < n_fem; ++i)
+          result.fem_full[i] = int_fem[i] - ext_fem[i];
+        result.reduced.assign(n_unknowns_, 0.0);
+        for (std::size_t i = 0; i < n_fem; ++i)
+          if (fem_unknown_[i] >= 0)
+            result.reduced[fem_unknown_[i]] = result.fem_full[i];
+        // Force scale over the DoFs that carry forces: FE DoFs (reactions included) and free spheres.
+        double ext2 = 0, int2 = 0;
+        for (std::size_t i = 0; i < n_fem; ++i)
+          ext2 += ext_fem[i] * ext_fem[i], int2 += int_fem[i] * int_fem[i];
+        for (std::size_t dof = 0; dof < 3 * n_s; ++dof)
+          if (problem_.tie_number(dof / 3) < 0)
+            {
+              ext2 += ext_dsem[dof] * ext_dsem[dof], int2 += int_dsem[dof] * int_dsem[dof];
+              if (dsem_unknown_[dof] >= 0)
+                result.reduced[dsem_unknown_[dof]] = result.dsem_full[dof];
+            }
+        norms[0] = norm2(result.reduced);
+        for (double g : result.reduced)
+          norms[1] = std::max(norms[1], std::abs(g));
+        norms[2] = std::max(std::sqrt(ext2), std::sqrt(int2));
+      }
+    MPI_Bcast(norms, 3, MPI_DOUBLE, 0, problem_.communicator());
+    result.norm = norms[0];
+    result.max_entry = norms[1];
+    result.force_scale = norms[2];
+    return result;
+  }
+
+  HybridStaticSolver::Report HybridStaticSolver::solve(double t)
+  {
+    fem::SolidMechanicsProblem &fem = problem_.fem();
+    const bool root = problem_.is_root();
+    const CouplingSettings &settings = problem_.settings();
+    Report report;
+    Residual r = residual(t);
+    auto relative = [](const Residual &r) { return r.norm / std::max(r.force_scale, 1e-300); };
+    report.history.push_back(relative(r));
+    while (!(r.norm <= settings.tolerance * r.force_scale))
+      {
+        if (report.iterations >= settings.max_iterations)
+          {
+            std::ostringstream s;
+            s << "hybrid static solve at t = " << t << " did not converge in " << report.iterations
+              << " iterations: relative residual " << relative(r) << " > tolerance " << settings.tolerance
+              << " (large lattice deformation with the reference tangent; use smaller load steps)";
+            throw dsem::RunFailure(s.str());
+          }
+        std::vector<double> u_fem = problem_.gather(fem.solution());
+        if (root)
+          {
+            Eigen::VectorXd g(n_unknowns_);
+            for (std::size_t i = 0; i < n_unknowns_; ++i)
+              g[i] = r.reduced[i];
+            const Eigen::VectorXd dq = cholesky_->solve(-g);
+            for (std::size_t i = 0; i < u_fem.size(); ++i)
+              if (fem_unknown_[i] >= 0)
+                u_fem[i] += dq[fem_unknown_[i]];
+            dsem::VectorField &u_dsem = problem_.dsem_displacement();
+            for (std::size_t dof = 0; dof < dsem_unknown_.size(); ++dof)
+              if (dsem_unknown_[dof] >= 0)
+                u_dsem.component(dof % 3)[dof / 3] += dq[dsem_unknown_[dof]];
+          }
+        fem::SolidMechanicsProblem::VectorType u = fem.solution();
+        problem_.scatter(u_fem, u);
+        fem.set_solution(u);
+        ++report.iterations;
+        r = residual(t);
+        report.history.push_back(relative(r));
+      }
+    report.converged = true;
+    report.residual = relative(r);
+    report.force_scale = r.force_scale;
+    // The FE residual over all DoFs: its supported entries are the reactions.
+    fem::SolidMechanicsProblem::VectorType residual_vector = fem.solution();
+    problem_.scatter(r.fem_full, residual_vector);
+    fem.set_residual(residual_vector);
+    fem.set_time(t);
+    return report;
+  }
+} // namespace coupling

@@ -1,0 +1,80 @@
+// Static equilibrium of a HybridProblem by one monolithic solve with the ties eliminated
+// (slave elimination): the unknowns are the free FE DoFs (outside the switched-off core) and the
+// free lattice DoFs (core spheres); a tied sphere's displacement is G u_F. With the reduced map
+// P (u_F, u_D) = P q + prescribed part, the total energy Pi(q) = Pi_F + Pi_D - work has the
+// gradient g = P^T (r_F, r_D) and the Hessian P^T diag(K_F, K_D) P, which is symmetric positive
+// definite once the supports remove the rigid motions: one sparse Cholesky (CHOLMOD) on rank 0.
+// Why monolithic and not a partitioned (Schwarz) iteration: see docs/coupling.md.
+//
+// Linear elastic FE (small strain). The lattice is either linearised at the reference (the exact
+// small-strain partner of the FE: the patch test is then exact) or the objective lattice with its
+// geometric nonlinearity, solved by modified Newton with the reference tangent.
+#pragma once
+
+#include "coupling/HybridProblem.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+
+#include <memory>
+#include <vector>
+
+namespace coupling
+{
+  class HybridStaticSolver
+  {
+  public:
+    enum class Lattice
+    {
+      linearised,
+      nonlinear
+    };
+
+    struct Report
+    {
+      bool converged = false;
+      unsigned int iterations = 0;    // linear solves
+      double residual = 0;            // ||g|| / force scale at the end
+      double force_scale = 0;         // max(||f_ext||, ||f_int||), reactions included
+      std::vector<double> history;    // relative residual before each solve and at the end
+    };
+
+    // The coupled residual at the current state (collective; vectors on root only).
+    struct Residual
+    {
+      std::vector<double> reduced;  // g, one entry per unknown
+      std::vector<double> fem_full; // r_F + G^T r_D over all FE DoFs (reactions at supports)
+      std::vector<double> dsem_full; // r_D over all lattice DoFs (3 s + c)
+      double norm = 0;              // ||g||_2
+      double max_entry = 0;         // ||g||_inf
+      double force_scale = 0;
+    };
+
+    HybridStaticSolver(HybridProblem &problem, Lattice lattice);
+    ~HybridStaticSolver();
+
+    // Equilibrium at load time t from the current state; commits it (FE solution, residual for
+    // the reactions, time; lattice displacement on root). Throws dsem::RunFailure when it does not
+    // converge within the settings' iterations.
+    Report solve(double t);
+    // Sets the prescribed values at t (FE supports, lattice supports, ties) and evaluates g.
+    Residual residual(double t);
+
+    std::size_t n_unknowns() const { return n_unknowns_; }
+    std::size_t n_fem_unknowns() const { return n_fem_unknowns_; }
+    // FE DoFs that are no unknowns because only switched-off (core) cells touch them.
+    std::size_t n_inactive_fem_dofs() const { return n_inactive_; }
+    Lattice lattice() const { return lattice_; }
+
+  private:
+    void build_reduced_system();
+
+    HybridProblem &problem_;
+    Lattice lattice_;
+    std::size_t n_unknowns_ = 0, n_fem_unknowns_ = 0, n_inactive_ = 0;
+    // Root only: DoF -> unknown (or -1), the lattice tangent at the reference, the factorisation.
+    std::vector<long> fem_unknown_, dsem_unknown_;
+    Eigen::SparseMatrix<double> dsem_tangent_;
+    std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> cholesky_;
+  };
+} // namespace coupling
