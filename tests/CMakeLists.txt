@@ -77,9 +77,13 @@ gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)
 
 # The hybrid coupling (coupling/): weights, input checks, static patch test and plate; the patch
 # test also on two MPI ranks (FE distributed, lattice on rank 0).
-add_executable(test_coupling fem/fem_test_main.cpp coupling/test_coupling_static.cpp)
+add_executable(test_coupling fem/fem_test_main.cpp coupling/test_coupling_static.cpp coupling/test_coupling_plate.cpp)
 dsemfem_setup_dealii_target(test_coupling)
 target_link_libraries(test_coupling coupling GTest::gtest)
 target_compile_definitions(test_coupling PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
                                                  DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_coupling DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+add_test(NAME CouplingMpi.PatchTestTwoRanks
+         COMMAND ${MPIEXEC_EXECUTABLE} -np 2 $<TARGET_FILE:test_coupling> --gtest_filter=CouplingPatch.Linearised*)
+set_tests_properties(CouplingMpi.PatchTestTwoRanks PROPERTIES PROCESSORS 2 ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
