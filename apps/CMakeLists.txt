@@ -2,6 +2,7 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 add_library(dsemfem_app
+  scene/CouplingSection.cpp
   scene/DsemSection.cpp
   scene/FemSection.cpp
   scene/ModelSection.cpp
@@ -17,13 +18,14 @@ add_library(dsemfem_app
   commands/CommandGuard.cpp
   commands/DsemRunner.cpp
   commands/FemRunner.cpp
+  commands/HybridRunner.cpp
   commands/RunCommand.cpp
   commands/SceneRunner.cpp
 )
 target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dsemfem_setup_dealii_target(dsemfem_app)
-target_link_libraries(dsemfem_app dsem fem Boost::program_options)
+target_link_libraries(dsemfem_app dsem fem coupling Boost::program_options)
 
 add_executable(dsemfem dsemfem.cpp)
 dsemfem_setup_dealii_target(dsemfem)

@@ -4,6 +4,7 @@ add_library(coupling
   OverlapWeights.cpp
   HybridProblem.cpp
   HybridStaticSolver.cpp
+  HybridOutput.cpp
 )
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(coupling)

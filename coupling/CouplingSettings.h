@@ -29,6 +29,11 @@ namespace coupling
     // loses its mass or stiffness completely (zero-energy modes where a weight vanishes).
     double weight_floor = 0.05;
 
+    // The lattice in the static solve: nonlinear = the objective lattice with its geometric
+    // nonlinearity (modified Newton with the reference tangent); linearised = its tangent at the
+    // reference, the exact small-strain partner of the linear FE.
+    bool linearised_lattice = false;
+
     // Static hybrid Newton: ||reduced residual|| <= tolerance x force scale.
     double tolerance = 1e-10;
     unsigned int max_iterations = 20;

@@ -4,6 +4,8 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <Epetra_CrsMatrix.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -56,11 +58,20 @@ namespace coupling
     // FE stiffness (weighted, unconstrained) and the supported DoFs, gathered on root.
     fem::SolidMechanicsProblem::MatrixType K;
     fem.assemble_elastic_stiffness(K);
+    // Epetra's row views: deal.II's matrix iterator copies the row at every step.
     std::vector<double> local;
-    for (const auto row : fem.locally_owned_dofs())
-      for (auto entry = K.begin(row); entry != K.end(row); ++entry)
-        if (entry->value() != 0.0)
-          local.insert(local.end(), {double(row), double(entry->column()), entry->value()});
+    const Epetra_CrsMatrix &A = K.trilinos_matrix();
+    for (int row = 0; row < A.NumMyRows(); ++row)
+      {
+        int n_entries = 0;
+        double *values = nullptr;
+        int *columns = nullptr;
+        A.ExtractMyRowView(row, n_entries, values, columns);
+        const double global_row = double(A.RowMap().GID64(row));
+        for (int j = 0; j < n_entries; ++j)
+          if (values[j] != 0.0)
+            local.insert(local.end(), {global_row, double(A.ColMap().GID64(columns[j])), values[j]});
+      }
     const std::vector<double> triplets = gather_all_doubles(local, comm, root);
     local.clear();
     for (const auto &d : fem.dirichlet_dofs())

@@ -2,6 +2,7 @@
 
 #include "apps/commands/DsemRunner.h"
 #include "apps/commands/FemRunner.h"
+#include "apps/commands/HybridRunner.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 
@@ -19,6 +20,8 @@ namespace dsemfem
       return DsemRunner::make(scene);
     if (modules.fem && !modules.coupling)
       return FemRunner::make(scene);
+    if (modules.coupling)
+      return HybridRunner::make(scene);
     throw dsem::InputError("modules", modules.name, "dsem or fem (the " + modules.name + " module is not in this version yet)",
                            "scene '" + scene.file_name() + "'");
   }

@@ -1,5 +1,6 @@
 #include "apps/scene/Scene.h"
 
+#include "apps/scene/CouplingSection.h"
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/FemSection.h"
 #include "apps/scene/SceneReader.h"
@@ -18,6 +19,7 @@ namespace dsemfem
     ModelSection::declare(*schema_);
     DsemSection::declare(*schema_);
     FemSection::declare(*schema_);
+    CouplingSection::declare(*schema_);
   }
 
   void Scene::read(const std::string &file_name, const std::vector<std::string> &overrides)

@@ -1,0 +1,219 @@
+#include "apps/commands/HybridRunner.h"
+
+#include "apps/scene/CouplingSection.h"
+#include "apps/scene/DsemSection.h"
+#include "apps/scene/FemSection.h"
+#include "apps/scene/Scene.h"
+#include "coupling/HybridOutput.h"
+#include "coupling/HybridProblem.h"
+#include "coupling/HybridStaticSolver.h"
+#include "dsem/base/InputError.h"
+#include "dsem/io/CsvWriter.h"
+#include "dsem/io/ProgressLine.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+
+namespace dsemfem
+{
+  using Clock = std::chrono::steady_clock;
+
+  namespace
+  {
+    double seconds_since(Clock::time_point start)
+    {
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+
+    bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
+    {
+      if (k == n)
+        return true;
+      return (k * outputs) / n != ((k - 1) * outputs) / n;
+    }
+
+    std::string format(double v)
+    {
+      std::ostringstream s;
+      s.precision(6);
+      s << v;
+      return s.str();
+    }
+  } // namespace
+
+  std::unique_ptr<SceneRunner> HybridRunner::make(const Scene &scene)
+  {
+    const auto start = Clock::now();
+    try
+      {
+        const dsem::Model &model = scene.model();
+        if (model.analysis.type == dsem::Analysis::Type::dynamic)
+          throw dsem::InputError("Analysis/type", "dynamic",
+                                 "static for modules = hybrid (the explicit bridging-domain scheme is not in this "
+                                 "version)");
+        const fem::FemSettings fem_settings = FemSection::parse(scene.prm(), scene.file_name());
+        const dsem::DsemSettings dsem_settings = DsemSection::parse(scene.prm());
+        const coupling::CouplingSettings settings = CouplingSection::parse(scene.prm());
+        std::unique_ptr<HybridRunner> runner(new HybridRunner());
+        runner->problem_ =
+          std::make_unique<coupling::HybridProblem>(model, fem_settings, dsem_settings, settings, MPI_COMM_WORLD);
+        runner->solver_ = std::make_unique<coupling::HybridStaticSolver>(
+          *runner->problem_, settings.linearised_lattice ? coupling::HybridStaticSolver::Lattice::linearised
+                                                         : coupling::HybridStaticSolver::Lattice::nonlinear);
+        runner->setup_seconds_ = seconds_since(start);
+        return runner;
+      }
+    catch (const dsem::InputError &e)
+      {
+        throw e.source().empty() ? e.with_source("scene '" + scene.file_name() + "'") : e;
+      }
+  }
+
+  HybridRunner::~HybridRunner() = default;
+
+  void HybridRunner::run(dsem::RunFolder &folder, nlohmann::json &summary)
+  {
+    coupling::HybridProblem &p = *problem_;
+    fem::SolidMechanicsProblem &fem = p.fem();
+    const dsem::Model &model = p.model();
+    const bool root = p.is_root();
+    const auto &lat = p.dsem().lattice();
+    const coupling::CouplingSettings &cs = p.settings();
+    if (root)
+      {
+        std::ostringstream s;
+        s << "hybrid: FEM Q" << fem.fe().degree << ", " << fem.triangulation().n_global_active_cells() << " cells, "
+          << fem.n_dofs() << " DoFs (" << solver_->n_inactive_fem_dofs() << " in the switched-off core); DSEM "
+          << lat.n()[0] << " x " << lat.n()[1] << " x " << lat.n()[2] << " spheres, L = " << format(lat.spacing())
+          << ", " << p.tied_spheres().size() << " tied to the FE; " << solver_->n_unknowns() << " coupled unknowns, "
+          << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " MPI rank(s); set-up "
+          << format(setup_seconds_) << " s";
+        folder.message(s.str());
+      }
+
+    // Probes: a point probe reads the hybrid field (the lattice in the core, the FE elsewhere);
+    // other regions the FE nodes' mean. Reactions: the FE supports.
+    std::vector<std::array<double, 3>> probe_points;
+    for (const auto &probe : model.output.probes)
+      if (probe.region.kind == dsem::Region::Kind::point)
+        probe_points.push_back(probe.region.lower);
+    auto probe_values = [&]() {
+      const auto at_points = p.displacement_at(probe_points);
+      std::vector<std::array<double, 3>> values;
+      std::size_t next = 0;
+      for (std::size_t i = 0; i < model.output.probes.size(); ++i)
+        if (model.output.probes[i].region.kind == dsem::Region::Kind::point)
+          values.push_back(at_points[next++]);
+        else
+          {
+            const auto u = fem.mean_displacement(fem.probes()[i]);
+            values.push_back({{u[0], u[1], u[2]}});
+          }
+      return values;
+    };
+    auto reactions = [&]() {
+      std::vector<std::array<double, 3>> values;
+      for (const auto &r : fem.reaction_regions())
+        {
+          const auto f = fem.reaction_force(r);
+          values.push_back({{f[0], f[1], f[2]}});
+        }
+      return values;
+    };
+
+    std::unique_ptr<dsem::CsvWriter> history;
+    if (root)
+      {
+        std::vector<std::string> columns{"step", "time", "iterations", "relative_residual"};
+        for (const auto &probe : model.output.probes)
+          for (const char *c : {"ux", "uy", "uz"})
+            columns.push_back(probe.name + "_" + c);
+        for (const auto &r : model.output.reactions)
+          for (const char *c : {"fx", "fy", "fz"})
+            columns.push_back(r.name + "_" + c);
+        history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
+      }
+    coupling::HybridOutput output(p, folder.directory());
+    double output_seconds = 0;
+    auto record = [&](std::size_t step, double t, unsigned int iterations, double residual, bool fields) {
+      const auto start = Clock::now();
+      const auto probes = probe_values();
+      const auto forces = reactions();
+      if (root)
+        {
+          std::vector<double> row{double(step), t, double(iterations), residual};
+          for (const auto &u : probes)
+            row.insert(row.end(), u.begin(), u.end());
+          for (const auto &f : forces)
+            row.insert(row.end(), f.begin(), f.end());
+          history->add_row(row);
+        }
+      if (fields && model.output.write_fields)
+        output.write(t);
+      output_seconds += seconds_since(start);
+    };
+
+    const std::size_t n = model.analysis.n_load_steps;
+    const auto start = Clock::now();
+    record(0, 0.0, 0, 0.0, true);
+    dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
+    unsigned int total_iterations = 0, max_iterations = 0;
+    double worst_residual = 0;
+    for (std::size_t k = 1; k <= n; ++k)
+      {
+        const double t = model.analysis.end_time * double(k) / n;
+        const coupling::HybridStaticSolver::Report report = solver_->solve(t);
+        total_iterations += report.iterations;
+        max_iterations = std::max(max_iterations, report.iterations);
+        worst_residual = std::max(worst_residual, report.residual);
+        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        if (history_step || field_step)
+          record(k, t, report.iterations, report.residual, field_step);
+        progress.update(k, t, std::to_string(report.iterations) + " it, residual " + format(report.residual));
+        if (root && n <= 50)
+          folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +
+                         std::to_string(report.iterations) + " iterations, relative residual " +
+                         format(report.residual));
+      }
+    progress.finish(n, model.analysis.end_time);
+    const double solve_seconds = seconds_since(start) - output_seconds;
+
+    nlohmann::json probes = nlohmann::json::object(), forces = nlohmann::json::object();
+    const auto probe_now = probe_values();
+    const auto reaction_now = reactions();
+    for (std::size_t i = 0; i < probe_now.size(); ++i)
+      probes[model.output.probes[i].name] = probe_now[i];
+    for (std::size_t i = 0; i < reaction_now.size(); ++i)
+      forces[model.output.reactions[i].name] = reaction_now[i];
+    const auto &settings = p.settings();
+    summary["method"] = "hybrid";
+    summary["hybrid"] = {{"fem_degree", fem.fe().degree},
+                         {"fem_cells", fem.triangulation().n_global_active_cells()},
+                         {"fem_dofs", fem.n_dofs()},
+                         {"fem_dofs_switched_off", solver_->n_inactive_fem_dofs()},
+                         {"spheres", p.dsem().n_spheres()},
+                         {"tied_spheres", p.tied_spheres().size()},
+                         {"lattice_spacing", lat.spacing()},
+                         {"coupled_unknowns", solver_->n_unknowns()},
+                         {"dsem_region", cs.dsem_region_text},
+                         {"overlap_width", cs.overlap_width},
+                         {"weight_profile", cs.profile == coupling::CouplingSettings::Profile::smooth ? "smooth" : "linear"},
+                         {"weight_floor", cs.weight_floor},
+                         {"lattice_kinematics", settings.linearised_lattice ? "linearised" : "nonlinear"},
+                         {"mpi_ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                         {"setup_s", setup_seconds_},
+                         {"output_s", output_seconds}};
+    summary["static"] = {{"load_steps", n},
+                         {"iterations", total_iterations},
+                         {"max_iterations_per_step", max_iterations},
+                         {"max_relative_residual", worst_residual},
+                         {"solve_s", solve_seconds}};
+    summary["results"] = {{"time", fem.time()}, {"probes_displacement", probes}, {"reaction_forces", forces}};
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+                          {"history", "history.csv"}};
+  }
+} // namespace dsemfem

@@ -1,0 +1,69 @@
+#include "apps/scene/CouplingSection.h"
+
+#include "dsem/base/InputError.h"
+#include "dsem/model/Region.h"
+
+#include <stdexcept>
+
+namespace dsemfem
+{
+  using dsem::ParameterRange;
+
+  void CouplingSection::declare(SceneSchema &s)
+  {
+    s.enter_subsection("Coupling");
+    s.declare_text("dsem region", "", "box(x0, y0, z0, x1, y1, z1) inside the body, faces on FE cell faces",
+                   "The DSEM region (modules = hybrid), overlap band included: the lattice fills it, the FE\n"
+                   "the rest of the body and the band. Its faces must lie on FE cell faces of the box\n"
+                   "mesh, and the FE cell sizes must be whole multiples of the lattice spacing. A plate's\n"
+                   "region spans the whole thickness. Example: box(0.03, 0.03, 0, 0.09, 0.09, 0.006)");
+    s.declare_real("overlap width", 0.0, ParameterRange::non_negative(),
+                   "Width [m] of the overlap band along every face of the DSEM region that is inside the\n"
+                   "body: a whole number of FE cells, at least one, leaving a DSEM core of at least one\n"
+                   "cell.");
+    s.declare_selection("weight profile", "linear", "linear|smooth",
+                        "DSEM weight w_D across the band (xi = 0 at its FEM edge, 1 at its DSEM edge), taken\n"
+                        "at each FE cell centre and constant on the cell: linear w_D = xi; smooth\n"
+                        "w_D = 3 xi^2 - 2 xi^3. The FEM weight is w_F = 1 - w_D.");
+    s.declare_real("weight floor", 0.05, ParameterRange::half_open(0.0, 0.5),
+                   "Band weights are kept in [floor, 1 - floor] so that no overlap sphere or FE node\n"
+                   "loses all its stiffness and mass (weights must stay in [0, 1]).");
+    s.declare_selection("lattice kinematics", "nonlinear", "nonlinear|linearised",
+                        "nonlinear: the objective lattice with its geometric nonlinearity (modified Newton\n"
+                        "with the reference tangent); linearised: its tangent at the reference, the exact\n"
+                        "small-strain partner of the linear FE.");
+    s.declare_real("tolerance", 1e-10, ParameterRange::open(0.0, 1.0),
+                   "Static convergence: ||coupled residual|| <= tolerance x max(||f_ext||, ||f_int||).");
+    s.declare_integer("max iterations", 20, 1, 1000, "Newton iterations per load step before the run fails (exit 3).");
+    s.leave_subsection();
+  }
+
+  coupling::CouplingSettings CouplingSection::parse(const dealii::ParameterHandler &prm)
+  {
+    coupling::CouplingSettings c;
+    const std::vector<std::string> p{"Coupling"};
+    const std::string text = prm.get(p, "dsem region");
+    dsem::Region region;
+    try
+      {
+        region = dsem::Region::parse(text);
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw dsem::InputError("Coupling/dsem region", text, std::string("box(x0, y0, z0, x1, y1, z1) (") + e.what() + ")");
+      }
+    if (region.kind != dsem::Region::Kind::box)
+      throw dsem::InputError("Coupling/dsem region", text, "box(x0, y0, z0, x1, y1, z1) (a hybrid scene needs one)");
+    c.dsem_lower = region.lower;
+    c.dsem_upper = region.upper;
+    c.dsem_region_text = text;
+    c.overlap_width = prm.get_double(p, "overlap width");
+    c.profile = prm.get(p, "weight profile") == "smooth" ? coupling::CouplingSettings::Profile::smooth
+                                                         : coupling::CouplingSettings::Profile::linear;
+    c.weight_floor = prm.get_double(p, "weight floor");
+    c.linearised_lattice = prm.get(p, "lattice kinematics") == "linearised";
+    c.tolerance = prm.get_double(p, "tolerance");
+    c.max_iterations = static_cast<unsigned int>(prm.get_integer(p, "max iterations"));
+    return c;
+  }
+} // namespace dsemfem
