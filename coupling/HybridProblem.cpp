@@ -93,12 +93,17 @@ namespace coupling
                                "regions outside the DSEM region in hybrid scenes (region forces act on FE nodes, "
                                "which carry no load where w_F < 1)");
 
-    build_dsem(dsem_settings);
-
     std::array<unsigned int, 3> n_cells;
     for (int d = 0; d < 3; ++d)
       n_cells[d] = fem_settings.subdivisions[d] << fem_settings.n_global_refinements;
-    weights_ = std::make_unique<OverlapWeights>(model.geometry, n_cells, dsem_->lattice().spacing(), settings);
+    weights_ = std::make_unique<OverlapWeights>(model.geometry, n_cells, settings);
+    // The lattice spacing DsemSystem will choose (centres convention), checked against the cells
+    // first so that a mismatch is reported as such.
+    const double thickness = settings.dsem_upper[2] - settings.dsem_lower[2];
+    weights_->check_lattice_spacing(dsem_settings.layers > 1 ? thickness / (dsem_settings.layers - 1)
+                                                             : 2 * dsem_settings.sphere_radius);
+    build_dsem(dsem_settings);
+    weights_->check_lattice_spacing(dsem_->lattice().spacing());
     weight_lattice();
 
     // The FE side covers the whole box; w_F = 0 in the DSEM core switches its cells off there.

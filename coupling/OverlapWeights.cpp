@@ -53,7 +53,7 @@ namespace coupling
                              "[0, 0.5) (the weights w_D and w_F = 1 - w_D must stay in [0, 1])");
   }
 
-  OverlapWeights::OverlapWeights(const dsem::Geometry &body, const std::array<unsigned int, 3> &n_cells, double spacing,
+  OverlapWeights::OverlapWeights(const dsem::Geometry &body, const std::array<unsigned int, 3> &n_cells,
                                  const CouplingSettings &settings)
     : body_(body), n_(n_cells), settings_(settings)
   {
@@ -66,16 +66,6 @@ namespace coupling
     const std::string &value = settings.dsem_region_text;
     const auto &lo = settings.dsem_lower;
     const auto &hi = settings.dsem_upper;
-    for (int d = 0; d < 3; ++d)
-      if (!is_multiple(h_[d], spacing))
-        {
-          std::ostringstream n;
-          n << n_[0] << ", " << n_[1] << ", " << n_[2];
-          throw dsem::InputError("FEM/subdivisions", n.str(),
-                                 "FE cell sizes that are whole multiples of the DSEM lattice spacing L = " +
-                                   text(spacing) + " (the cells are " + triple(h_) +
-                                   "), so that lattice cubes never straddle two FE cells");
-        }
     for (int d = 0; d < 3; ++d)
       if (!is_multiple(lo[d] - body.origin[d], h_[d]) || !is_multiple(hi[d] - body.origin[d], h_[d]))
         throw dsem::InputError(region, value,
@@ -112,6 +102,20 @@ namespace coupling
                                    text((hi[d] - lo[d] - h_[d]) / n_bands) + " m along " +
                                    std::string(1, char('x' + d)));
       }
+  }
+
+  void OverlapWeights::check_lattice_spacing(double spacing) const
+  {
+    for (int d = 0; d < 3; ++d)
+      if (!is_multiple(h_[d], spacing))
+        {
+          std::ostringstream n;
+          n << n_[0] << ", " << n_[1] << ", " << n_[2];
+          throw dsem::InputError("FEM/subdivisions", n.str(),
+                                 "FE cell sizes that are whole multiples of the DSEM lattice spacing L = " +
+                                   text(spacing) + " (the cells are " + triple(h_) +
+                                   "), so that lattice cubes never straddle two FE cells");
+        }
   }
 
   double OverlapWeights::profile(double xi) const

@@ -35,11 +35,14 @@ namespace coupling
       core
     };
 
-    // n_cells: FE cells per direction of the box mesh (after refinement); spacing: the DSEM
-    // lattice spacing L. Throws dsem::InputError naming the parameter (Coupling/dsem region,
-    // Coupling/overlap width, FEM/subdivisions) when the region, band or meshes do not fit.
-    OverlapWeights(const dsem::Geometry &body, const std::array<unsigned int, 3> &n_cells, double spacing,
+    // n_cells: FE cells per direction of the box mesh (after refinement). Throws dsem::InputError
+    // naming the parameter (Coupling/dsem region, Coupling/overlap width, Coupling/weight floor)
+    // when the region or band do not fit the mesh.
+    OverlapWeights(const dsem::Geometry &body, const std::array<unsigned int, 3> &n_cells,
                    const CouplingSettings &settings);
+    // The FE cells must be whole multiples of the lattice spacing L (so no lattice cube straddles
+    // two cells). Throws dsem::InputError (FEM/subdivisions).
+    void check_lattice_spacing(double spacing) const;
 
     // The checks that need no mesh: the region is a box inside the body and the floor keeps the
     // weights in [0, 1]. Throws dsem::InputError (Coupling/dsem region, Coupling/weight floor).

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace dsemfem
@@ -136,6 +137,26 @@ namespace dsemfem
             columns.push_back(r.name + "_" + c);
         history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
       }
+    // Sample lines of subsection FEM: the hybrid displacement along them (line_NAME.csv).
+    const fem::FemSettings &fem_settings = fem.settings();
+    std::vector<std::vector<std::array<double, 3>>> lines;
+    std::vector<std::unique_ptr<dsem::CsvWriter>> line_files;
+    for (const auto &line : fem_settings.sample_lines)
+      {
+        std::vector<std::array<double, 3>> points;
+        for (unsigned int i = 0; i < line.n_points; ++i)
+          {
+            const double s = double(i) / (line.n_points - 1);
+            points.push_back({{line.start[0] + s * (line.end[0] - line.start[0]),
+                               line.start[1] + s * (line.end[1] - line.start[1]),
+                               line.start[2] + s * (line.end[2] - line.start[2])}});
+          }
+        lines.push_back(points);
+        if (root)
+          line_files.push_back(std::make_unique<dsem::CsvWriter>(
+            folder.path("line_" + line.name + ".csv"),
+            std::vector<std::string>{"time", "s", "x", "y", "z", "ux", "uy", "uz", "dsem_weight"}));
+      }
     coupling::HybridOutput output(p, folder.directory());
     double output_seconds = 0;
     auto record = [&](std::size_t step, double t, unsigned int iterations, double residual, bool fields) {
@@ -153,6 +174,23 @@ namespace dsemfem
         }
       if (fields && model.output.write_fields)
         output.write(t);
+      for (std::size_t l = 0; fields && l < lines.size(); ++l)
+        {
+          const auto u = p.displacement_at(lines[l]);
+          if (!root)
+            continue;
+          const auto &x = lines[l];
+          const double length = std::sqrt((x.back()[0] - x[0][0]) * (x.back()[0] - x[0][0]) +
+                                          (x.back()[1] - x[0][1]) * (x.back()[1] - x[0][1]) +
+                                          (x.back()[2] - x[0][2]) * (x.back()[2] - x[0][2]));
+          for (std::size_t i = 0; i < x.size(); ++i)
+            {
+              const auto zone = p.weights().zone(x[i]);
+              const double w = zone == coupling::OverlapWeights::Zone::fem ? 0.0 : p.weights().dsem_weight(x[i]);
+              line_files[l]->add_row({t, length * i / (x.size() - 1), x[i][0], x[i][1], x[i][2], u[i][0], u[i][1],
+                                      u[i][2], w});
+            }
+        }
       output_seconds += seconds_since(start);
     };
 
@@ -213,7 +251,11 @@ namespace dsemfem
                          {"max_relative_residual", worst_residual},
                          {"solve_s", solve_seconds}};
     summary["results"] = {{"time", fem.time()}, {"probes_displacement", probes}, {"reaction_forces", forces}};
+    nlohmann::json line_names = nlohmann::json::array();
+    for (const auto &line : fem_settings.sample_lines)
+      line_names.push_back("line_" + line.name + ".csv");
     summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
-                          {"history", "history.csv"}};
+                          {"history", "history.csv"},
+                          {"lines", line_names}};
   }
 } // namespace dsemfem

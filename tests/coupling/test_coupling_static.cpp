@@ -47,7 +47,8 @@ namespace
   {
     try
       {
-        OverlapWeights w(body, n, L, c);
+        OverlapWeights w(body, n, c);
+        w.check_lattice_spacing(L);
       }
     catch (const dsem::InputError &e)
       {
@@ -63,7 +64,7 @@ TEST(CouplingWeights, PartitionOfUnityAndZones)
   body.size = {{0.06, 0.06, 0.006}};
   CouplingSettings c = centre_patch(0.0075, 0.0525, 0.006, 0.015); // 2 cells of 7.5 mm
   c.weight_floor = 0.05;
-  const OverlapWeights w(body, {{8, 8, 2}}, 0.0015, c);
+  const OverlapWeights w(body, {{8, 8, 2}}, c);
   EXPECT_EQ(w.zone({{0.005, 0.03, 0.003}}), OverlapWeights::Zone::fem);
   EXPECT_EQ(w.zone({{0.012, 0.03, 0.003}}), OverlapWeights::Zone::overlap);
   EXPECT_EQ(w.zone({{0.03, 0.03, 0.003}}), OverlapWeights::Zone::core);
@@ -77,11 +78,11 @@ TEST(CouplingWeights, PartitionOfUnityAndZones)
       EXPECT_DOUBLE_EQ(sum, 1.0) << x;
     }
   c.profile = CouplingSettings::Profile::smooth;
-  const OverlapWeights s(body, {{8, 8, 2}}, 0.0015, c);
+  const OverlapWeights s(body, {{8, 8, 2}}, c);
   EXPECT_DOUBLE_EQ(s.dsem_weight({{0.009, 0.03, 0.001}}), 0.25 * 0.25 * (3 - 0.5));
   // The floor.
   c.weight_floor = 0.3;
-  const OverlapWeights f(body, {{8, 8, 2}}, 0.0015, c);
+  const OverlapWeights f(body, {{8, 8, 2}}, c);
   EXPECT_DOUBLE_EQ(f.dsem_weight({{0.009, 0.03, 0.001}}), 0.3);
   EXPECT_DOUBLE_EQ(f.fem_weight({{0.016, 0.03, 0.001}}), 0.3);
 }
@@ -113,7 +114,7 @@ TEST(CouplingWeights, BadInputNamesTheParameter)
       EXPECT_EQ(error_parameter(body, n, L, c), "Coupling/weight floor") << floor;
     }
   // FE cells that are no multiple of the lattice spacing.
-  EXPECT_EQ(error_parameter(body, {{9, 8, 2}}, L, centre_patch(0.0075, 0.0525, 0.006, 0.0075)), "FEM/subdivisions");
+  EXPECT_EQ(error_parameter(body, n, 0.002, centre_patch(0.0075, 0.0525, 0.006, 0.0075)), "FEM/subdivisions");
 }
 
 namespace

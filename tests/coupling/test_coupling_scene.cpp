@@ -1,0 +1,91 @@
+// Hybrid scenes through the dsemfem program: bad coupling input exits with code 2 naming the
+// parameter and writes no run folder; data/scenes/hybrid_clamped_plate.prm runs and fills one run
+// folder with both sides (hybrid.pvd: FE part and lattice part, weights as fields) and
+// summary.json, written last.
+#include "tests/scene/CommandRunner.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using dsemfem_test::run_dsemfem;
+using dsemfem_test::scene_path;
+
+namespace
+{
+  fs::path fresh_folder(const std::string &name)
+  {
+    const fs::path p = fs::temp_directory_path() / ("dsemfem_coupling_" + name);
+    fs::remove_all(p);
+    return p;
+  }
+
+  std::string read(const fs::path &file)
+  {
+    std::ifstream in(file);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+} // namespace
+
+TEST(CouplingScene, BadInputExitsWithCode2NamingTheParameter)
+{
+  struct Case
+  {
+    std::string set, parameter;
+  };
+  const std::vector<Case> cases{
+    {"Coupling/dsem region = box(0.1, 0.1, 0, 0.16, 0.16, 0.006)", "Coupling/dsem region"}, // outside the plate
+    {"Coupling/dsem region = box(0.036, 0.036, -0.001, 0.084, 0.084, 0.006)", "Coupling/dsem region"},
+    {"Coupling/dsem region = box(0.037, 0.036, 0, 0.084, 0.084, 0.006)", "Coupling/dsem region"}, // off the cells
+    {"Coupling/dsem region = x-", "Coupling/dsem region"},
+    {"Coupling/overlap width = 0.003", "Coupling/overlap width"}, // narrower than one 6 mm cell
+    {"Coupling/overlap width = 0.009", "Coupling/overlap width"}, // not whole cells
+    {"Coupling/overlap width = 0.024", "Coupling/overlap width"}, // no core left
+    {"Coupling/weight floor = 1.5", "Coupling/weight floor"},     // weights outside [0, 1]
+    {"Coupling/weight floor = -0.2", "Coupling/weight floor"},
+    {"FEM/subdivisions = 20, 20, 3", "FEM/subdivisions"}, // 2 mm thick cells, no multiple of L = 1.5 mm
+    {"Material/plasticity = j2", "Material/plasticity"},
+    {"DSEM/convention = filled", "DSEM/convention"},
+  };
+  for (const Case &c : cases)
+    {
+      const fs::path out = fresh_folder("bad");
+      const auto r = run_dsemfem("run " + scene_path("hybrid_clamped_plate.prm") + " --set \"" + c.set +
+                                 "\" --out " + out.string() + " --quiet");
+      EXPECT_EQ(r.exit_code, 2) << c.set << "\n" << r.output;
+      EXPECT_NE(r.output.find(c.parameter), std::string::npos) << c.set << "\n" << r.output;
+      EXPECT_FALSE(fs::exists(out)) << c.set;
+    }
+}
+
+TEST(CouplingScene, HybridPlateSceneFillsOneRunFolder)
+{
+  const fs::path out = fresh_folder("plate");
+  const auto r = run_dsemfem("run " + scene_path("hybrid_clamped_plate.prm") + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(summary["method"], "hybrid");
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  // Load balance: the supports carry the whole pressure q a^2.
+  EXPECT_NEAR(summary["results"]["reaction_forces"]["total"][2].get<double>(), 1e6 * 0.12 * 0.12, 1e-6 * 14400);
+  const std::string pvd = read(out / "hybrid.pvd");
+  for (const char *part : {"hybrid_fem_0002.pvtu", "hybrid_dsem_0002.vtu"})
+    {
+      EXPECT_NE(pvd.find(part), std::string::npos) << part;
+      EXPECT_TRUE(fs::exists(out / part)) << part;
+    }
+  EXPECT_NE(read(out / "hybrid_fem_0002.pvtu").find("fem_weight"), std::string::npos);
+  EXPECT_NE(read(out / "hybrid_dsem_0002.vtu").find("dsem_weight"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "line_I.csv"));
+  // summary.json is written last.
+  const auto summary_time = fs::last_write_time(out / "summary.json");
+  for (const auto &entry : fs::directory_iterator(out))
+    EXPECT_LE(fs::last_write_time(entry.path()), summary_time) << entry.path();
+}
