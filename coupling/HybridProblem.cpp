@@ -6,6 +6,8 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/grid_tools_cache.h>
 
+#include <Epetra_CrsMatrix.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -109,6 +111,9 @@ namespace coupling
     // The FE side covers the whole box; w_F = 0 in the DSEM core switches its cells off there.
     dsem::Model fem_model = model;
     fem_model.geometry.cracks.clear(); // cracks are the lattice's business (they must lie in its core)
+    // The FE module refuses zero lumped masses in dynamic analyses; nodes of the switched-off
+    // core have none by design (the hybrid integrator leaves them out).
+    fem_model.analysis.type = dsem::Analysis::Type::static_solve;
     fem_ = std::make_unique<FemProblem>(fem_model, fem_settings, communicator_);
     const OverlapWeights &w = *weights_;
     fem_->set_weight_function([&w](const Point<dim> &p) { return w.fem_weight({{p[0], p[1], p[2]}}); });
@@ -375,6 +380,71 @@ namespace coupling
     for (const auto i : v.locally_owned_elements())
       v(i) = full[i];
     v.compress(dealii::VectorOperation::insert);
+  }
+
+  Eigen::SparseMatrix<double> HybridProblem::fem_stiffness() const
+  {
+    FemProblem::MatrixType K;
+    fem_->assemble_elastic_stiffness(K);
+    std::vector<double> local;
+    const Epetra_CrsMatrix &A = K.trilinos_matrix();
+    for (int row = 0; row < A.NumMyRows(); ++row)
+      {
+        int n_entries = 0;
+        double *values = nullptr;
+        int *columns = nullptr;
+        A.ExtractMyRowView(row, n_entries, values, columns);
+        const double global_row = double(A.RowMap().GID64(row));
+        for (int j = 0; j < n_entries; ++j)
+          if (values[j] != 0.0)
+            local.insert(local.end(), {global_row, double(A.ColMap().GID64(columns[j])), values[j]});
+      }
+    const std::vector<double> all = gather_on_root(local, communicator_);
+    const auto n = static_cast<Eigen::Index>(fem_->n_dofs());
+    Eigen::SparseMatrix<double> matrix(is_root_ ? n : 0, is_root_ ? n : 0);
+    if (is_root_)
+      {
+        std::vector<Eigen::Triplet<double>> t;
+        t.reserve(all.size() / 3);
+        for (std::size_t i = 0; i < all.size(); i += 3)
+          t.emplace_back(static_cast<Eigen::Index>(all[i]), static_cast<Eigen::Index>(all[i + 1]), all[i + 2]);
+        matrix.setFromTriplets(t.begin(), t.end());
+      }
+    return matrix;
+  }
+
+  std::vector<HybridProblem::GlobalDof> HybridProblem::supported_dofs() const
+  {
+    std::vector<double> local;
+    for (const auto &d : fem_->dirichlet_dofs())
+      if (fem_->locally_owned_dofs().is_element(d.dof))
+        local.push_back(double(d.dof));
+    const std::vector<double> all = gather_on_root(local, communicator_);
+    std::vector<GlobalDof> dofs;
+    for (double d : all)
+      dofs.push_back(static_cast<GlobalDof>(d));
+    std::sort(dofs.begin(), dofs.end());
+    dofs.erase(std::unique(dofs.begin(), dofs.end()), dofs.end());
+    return dofs;
+  }
+
+  std::vector<std::array<double, 3>> HybridProblem::fem_support_points() const
+  {
+    std::vector<double> local;
+    for (const auto dof : fem_->locally_owned_dofs())
+      {
+        const auto &x = fem_->support_point(dof);
+        local.insert(local.end(), {double(dof), x[0], x[1], x[2]});
+      }
+    const std::vector<double> all = gather_on_root(local, communicator_);
+    std::vector<std::array<double, 3>> points;
+    if (is_root_)
+      {
+        points.resize(fem_->n_dofs());
+        for (std::size_t i = 0; i < all.size(); i += 4)
+          points[static_cast<std::size_t>(all[i])] = {{all[i + 1], all[i + 2], all[i + 3]}};
+      }
+    return points;
   }
 
   std::vector<std::array<double, 3>> HybridProblem::displacement_at(const std::vector<std::array<double, 3>> &points) const

@@ -21,6 +21,8 @@
 #include "fem/FemSettings.h"
 #include "fem/SolidMechanicsProblem.h"
 
+#include <Eigen/SparseCore>
+
 #include <memory>
 #include <vector>
 
@@ -77,6 +79,14 @@ namespace coupling
     std::vector<double> gather(const VectorType &v) const;
     // Root's full vector into the owned entries of v on every rank (v: owned layout).
     void scatter(const std::vector<double> &full_on_root, VectorType &v) const;
+
+    // The weighted, unconstrained elastic FE stiffness on root (empty elsewhere); gathered with
+    // Epetra row views (deal.II's matrix iterator copies the row at every step).
+    Eigen::SparseMatrix<double> fem_stiffness() const;
+    // Supported FE DoFs on root (sorted, unique; empty elsewhere).
+    std::vector<GlobalDof> supported_dofs() const;
+    // Support points of all FE DoFs on root (empty elsewhere).
+    std::vector<std::array<double, 3>> fem_support_points() const;
 
     // ---- evaluation -------------------------------------------------------------------------
     // The hybrid displacement at points: the lattice's (trilinear in its cube) where the point lies

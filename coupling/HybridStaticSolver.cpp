@@ -4,8 +4,6 @@
 
 #include <deal.II/base/mpi.h>
 
-#include <Epetra_CrsMatrix.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -14,24 +12,6 @@ namespace coupling
 {
   namespace
   {
-    std::vector<double> gather_all_doubles(const std::vector<double> &local, MPI_Comm comm, bool is_root)
-    {
-      int n_ranks = 1;
-      MPI_Comm_size(comm, &n_ranks);
-      const int n = static_cast<int>(local.size());
-      std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
-      MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-      std::vector<double> all;
-      if (is_root)
-        {
-          for (int r = 1; r < n_ranks; ++r)
-            offsets[r] = offsets[r - 1] + counts[r - 1];
-          all.resize(offsets.back() + counts.back());
-        }
-      MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm);
-      return all;
-    }
-
     double norm2(const std::vector<double> &v)
     {
       double s = 0;
@@ -56,27 +36,8 @@ namespace coupling
     const bool root = problem_.is_root();
 
     // FE stiffness (weighted, unconstrained) and the supported DoFs, gathered on root.
-    fem::SolidMechanicsProblem::MatrixType K;
-    fem.assemble_elastic_stiffness(K);
-    // Epetra's row views: deal.II's matrix iterator copies the row at every step.
-    std::vector<double> local;
-    const Epetra_CrsMatrix &A = K.trilinos_matrix();
-    for (int row = 0; row < A.NumMyRows(); ++row)
-      {
-        int n_entries = 0;
-        double *values = nullptr;
-        int *columns = nullptr;
-        A.ExtractMyRowView(row, n_entries, values, columns);
-        const double global_row = double(A.RowMap().GID64(row));
-        for (int j = 0; j < n_entries; ++j)
-          if (values[j] != 0.0)
-            local.insert(local.end(), {global_row, double(A.ColMap().GID64(columns[j])), values[j]});
-      }
-    const std::vector<double> triplets = gather_all_doubles(local, comm, root);
-    local.clear();
-    for (const auto &d : fem.dirichlet_dofs())
-      local.push_back(double(d.dof));
-    const std::vector<double> supported = gather_all_doubles(local, comm, root);
+    const Eigen::SparseMatrix<double> K_fem = problem_.fem_stiffness();
+    const std::vector<HybridProblem::GlobalDof> supported = problem_.supported_dofs();
 
     long counts[3] = {0, 0, 0};
     if (root)
@@ -86,20 +47,12 @@ namespace coupling
         std::vector<Eigen::Triplet<double>> t;
         std::vector<double> diagonal(n_fem, 0.0);
         double largest = 0;
-        for (std::size_t i = 0; i < triplets.size(); i += 3)
-          {
-            const auto r = static_cast<Eigen::Index>(triplets[i]), c = static_cast<Eigen::Index>(triplets[i + 1]);
-            t.emplace_back(r, c, triplets[i + 2]);
-            if (r == c)
-              diagonal[r] += triplets[i + 2], largest = std::max(largest, std::abs(triplets[i + 2]));
-          }
-        Eigen::SparseMatrix<double> K_fem(n_fem, n_fem);
-        K_fem.setFromTriplets(t.begin(), t.end());
-        t.clear();
+        for (std::size_t i = 0; i < n_fem; ++i)
+          diagonal[i] = K_fem.coeff(i, i), largest = std::max(largest, std::abs(diagonal[i]));
 
         std::vector<std::uint8_t> is_supported(n_fem, 0);
-        for (double d : supported)
-          is_supported[static_cast<std::size_t>(d)] = 1;
+        for (const auto d : supported)
+          is_supported[d] = 1;
         // Unknowns: free FE DoFs with stiffness (cells outside the core touch them), then free
         // lattice DoFs. DoFs only core cells touch have an exactly zero row (w_F = 0 there).
         fem_unknown_.assign(n_fem, -1);
