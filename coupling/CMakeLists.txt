@@ -5,6 +5,7 @@ add_library(coupling
   HybridProblem.cpp
   HybridStaticSolver.cpp
   HybridOutput.cpp
+  HybridDynamics.cpp
 )
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(coupling)

@@ -78,7 +78,7 @@ gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)
 # The hybrid coupling (coupling/): weights, input checks, static patch test and plate; the patch
 # test also on two MPI ranks (FE distributed, lattice on rank 0).
 add_executable(test_coupling fem/fem_test_main.cpp coupling/test_coupling_static.cpp coupling/test_coupling_plate.cpp
-                             coupling/test_coupling_scene.cpp)
+                             coupling/test_coupling_scene.cpp coupling/test_coupling_dynamics.cpp)
 add_dependencies(test_coupling dsemfem)
 dsemfem_setup_dealii_target(test_coupling)
 target_link_libraries(test_coupling coupling GTest::gtest)
