@@ -77,6 +77,11 @@ namespace coupling
               t.emplace_back(row, fem_free_[e.dof], e.value);
         G_free_.resize(3 * tied.size(), n_free);
         G_free_.setFromTriplets(t.begin(), t.end());
+        is_tied_fem_.assign(n, 0);
+        for (std::size_t row = 0; row < 3 * tied.size(); ++row)
+          for (const auto &e : problem_.tie_rows()[row])
+            if (fem_free_[e.dof] >= 0 && !is_tied_fem_[e.dof])
+              is_tied_fem_[e.dof] = 1, tied_fem_dofs_.push_back(e.dof);
         Eigen::VectorXd inverse_mass(n_free);
         for (std::size_t i = 0; i < n; ++i)
           if (fem_free_[i] >= 0)
@@ -209,16 +214,16 @@ namespace coupling
             }
         const Eigen::VectorXd lambda = A_->solve(g);
         const Eigen::VectorXd fem_correction = G_free_.transpose() * lambda;
-        for (std::size_t i = 0; i < n; ++i)
-          if (fem_free_[i] >= 0)
-            v_new[i] += fem_correction[fem_free_[i]] / m_fem_[i];
+        for (const std::size_t i : tied_fem_dofs_)
+          v_new[i] += fem_correction[fem_free_[i]] / m_fem_[i];
         for (std::size_t k = 0; k < tied.size(); ++k)
           for (int c = 0; c < 3; ++c)
             v_dsem_.component(c)[tied[k]] -= lambda[3 * k + c] / m_dsem_[tied[k]];
         for (std::size_t s = 0; s < n_s; ++s)
           for (int c = 0; c < 3; ++c)
             u_dsem.component(c)[s] += h * v_dsem_.component(c)[s];
-        for (std::size_t i = 0; i < n; ++i)
+        // Only the DoFs the ties touch change velocity within the step; the rest move by dt v_F.
+        for (const std::size_t i : tied_fem_dofs_)
           du_fem[i] += h * v_new[i];
         if (step == 0)
           v_first = v_dsem_, v_fem_first = v_new;
@@ -248,7 +253,7 @@ namespace coupling
     energy_time_ = time_;
 
     for (std::size_t i = 0; i < n; ++i)
-      u_fem_[i] += du_fem[i];
+      u_fem_[i] += is_tied_fem_[i] ? du_fem[i] : dt * v_new[i];
     v_fem_ = std::move(v_new);
     time_ += dt;
   }

@@ -93,6 +93,8 @@ namespace coupling
     std::vector<double> m_fem_, m_dsem_;                  // per DoF (FE), per sphere (lattice)
     std::vector<long> fem_free_;                          // FE DoF -> column of G_free_ or -1
     std::vector<std::uint8_t> fem_active_;                // DoF has mass (outside the core)
+    std::vector<std::size_t> tied_fem_dofs_;              // free FE DoFs in some tie row
+    std::vector<std::uint8_t> is_tied_fem_;
     std::vector<std::array<double, 3>> fem_points_;
     std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> A_;
 
