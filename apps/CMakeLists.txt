@@ -13,6 +13,7 @@ add_library(dsemfem_app
   bench/Benchmark.cpp
   bench/CantileverStaticBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
+  bench/HybridBenchmark.cpp
   commands/BenchCommand.cpp
   commands/CheckCommand.cpp
   commands/CommandGuard.cpp

@@ -68,30 +68,37 @@ namespace coupling
         steps[0] = 2 / std::sqrt(omega_fem2);
         steps[1] = 2 / std::sqrt(omega_dsem2);
 
-        // A = G M_F^-1 G^T + M_D,tied^-1 over the free FE DoFs.
+        // The tied FE DoFs: free FE DoFs in some tie row.
         const auto &tied = problem_.tied_spheres();
         std::vector<Eigen::Triplet<double>> t;
-        for (std::size_t row = 0; row < 3 * tied.size(); ++row)
-          for (const auto &e : problem_.tie_rows()[row])
-            if (fem_free_[e.dof] >= 0)
-              t.emplace_back(row, fem_free_[e.dof], e.value);
-        G_free_.resize(3 * tied.size(), n_free);
-        G_free_.setFromTriplets(t.begin(), t.end());
         is_tied_fem_.assign(n, 0);
         for (std::size_t row = 0; row < 3 * tied.size(); ++row)
           for (const auto &e : problem_.tie_rows()[row])
             if (fem_free_[e.dof] >= 0 && !is_tied_fem_[e.dof])
               is_tied_fem_[e.dof] = 1, tied_fem_dofs_.push_back(e.dof);
-        Eigen::VectorXd inverse_mass(n_free);
-        for (std::size_t i = 0; i < n; ++i)
-          if (fem_free_[i] >= 0)
-            inverse_mass[fem_free_[i]] = 1 / m_fem_[i];
-        Eigen::SparseMatrix<double> A = G_free_ * inverse_mass.asDiagonal() * G_free_.transpose();
+        // A = G M_F^-1 G^T + M_D^-1 is as large as the band's spheres and much denser (every pair of
+        // spheres around a common FE node couples); by the Woodbury identity
+        // A^-1 = M_D - M_D G B^-1 G^T M_D with B = M_F + G^T M_D G over the tied FE DoFs only,
+        // which is small. Exact, not a lumping.
+        std::vector<long> compact(n, -1);
+        for (std::size_t j = 0; j < tied_fem_dofs_.size(); ++j)
+          compact[tied_fem_dofs_[j]] = static_cast<long>(j);
+        t.clear();
+        for (std::size_t row = 0; row < 3 * tied.size(); ++row)
+          for (const auto &e : problem_.tie_rows()[row])
+            if (fem_free_[e.dof] >= 0)
+              t.emplace_back(row, compact[e.dof], e.value);
+        G_tied_.resize(3 * tied.size(), tied_fem_dofs_.size());
+        G_tied_.setFromTriplets(t.begin(), t.end());
+        m_tied_.resize(3 * tied.size());
         for (std::size_t k = 0; k < tied.size(); ++k)
           for (int c = 0; c < 3; ++c)
-            A.coeffRef(3 * k + c, 3 * k + c) += 1 / m_dsem_[tied[k]];
-        A_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
-        A_->compute(A);
+            m_tied_[3 * k + c] = m_dsem_[tied[k]];
+        Eigen::SparseMatrix<double> B = G_tied_.transpose() * m_tied_.asDiagonal() * G_tied_;
+        for (std::size_t j = 0; j < tied_fem_dofs_.size(); ++j)
+          B.coeffRef(j, j) += m_fem_[tied_fem_dofs_[j]];
+        B_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
+        B_->compute(B);
 
         u_fem_.assign(n, 0.0);
         v_fem_.assign(n, 0.0);
@@ -212,10 +219,12 @@ namespace coupling
                 Gv += e.value * v_new[e.dof];
               g[row] = v_dsem_.component(c)[tied[k]] - Gv;
             }
-        const Eigen::VectorXd lambda = A_->solve(g);
-        const Eigen::VectorXd fem_correction = G_free_.transpose() * lambda;
-        for (const std::size_t i : tied_fem_dofs_)
-          v_new[i] += fem_correction[fem_free_[i]] / m_fem_[i];
+        const Eigen::VectorXd Mg = m_tied_.cwiseProduct(g);
+        const Eigen::VectorXd y = B_->solve(G_tied_.transpose() * Mg);
+        const Eigen::VectorXd lambda = Mg - m_tied_.cwiseProduct(G_tied_ * y);
+        const Eigen::VectorXd fem_correction = G_tied_.transpose() * lambda;
+        for (std::size_t j = 0; j < tied_fem_dofs_.size(); ++j)
+          v_new[tied_fem_dofs_[j]] += fem_correction[j] / m_fem_[tied_fem_dofs_[j]];
         for (std::size_t k = 0; k < tied.size(); ++k)
           for (int c = 0; c < 3; ++c)
             v_dsem_.component(c)[tied[k]] -= lambda[3 * k + c] / m_dsem_[tied[k]];

@@ -7,7 +7,8 @@
 //   m lattice substeps of dt_D = dt_F / m, each: free update v_D += dt_D M_D^-1 f_D(u_D); then the
 //              tied spheres' velocity is made equal to G v_F by impulses on both sides: with the
 //              violation g = v_D,tied - G v_F solve A Lambda = g, A = G M_F^-1 G^T + M_D,tied^-1
-//              (full, sparse, SPD, factorised once; no row-sum lumping), v_F += M_F^-1 G^T Lambda,
+//              (the full matrix, no row-sum lumping, applied through the Woodbury identity with
+//              B = M_F + G^T M_D G on the tied FE DoFs, factorised once), v_F += M_F^-1 G^T Lambda,
 //              v_D,tied -= M_D^-1 Lambda; then u_D += dt_D v_D and the FE displacement advances by
 //              dt_D v_F too.
 // So u_D,tied = G u_F holds after every substep to round-off (no drift), whatever m, and the FE
@@ -89,14 +90,15 @@ namespace coupling
     double time_ = 0, energy_time_ = 0;
     bool started_ = false;
 
-    Eigen::SparseMatrix<double> K_fem_, K_dsem_, G_free_; // G_free_: tied rows x free FE DoFs
+    Eigen::SparseMatrix<double> K_fem_, K_dsem_, G_tied_; // G_tied_: tie rows x tied FE DoFs (compact)
+    Eigen::VectorXd m_tied_;                              // lattice mass per tie row
     std::vector<double> m_fem_, m_dsem_;                  // per DoF (FE), per sphere (lattice)
     std::vector<long> fem_free_;                          // FE DoF -> column of G_free_ or -1
     std::vector<std::uint8_t> fem_active_;                // DoF has mass (outside the core)
     std::vector<std::size_t> tied_fem_dofs_;              // free FE DoFs in some tie row
     std::vector<std::uint8_t> is_tied_fem_;
     std::vector<std::array<double, 3>> fem_points_;
-    std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> A_;
+    std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> B_; // M_F + G^T M_D G
 
     std::vector<double> u_fem_, v_fem_;       // u^n, v^{n-1/2} (before advance) / v^{n+1/2} (after)
     dsem::VectorField v_dsem_;                 // velocity of the last lattice substep

@@ -2,6 +2,7 @@
 
 #include "apps/bench/CantileverStaticBenchmark.h"
 #include "apps/bench/ElasticKernelBenchmark.h"
+#include "apps/bench/HybridBenchmark.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -24,6 +25,7 @@ namespace dsemfem
       std::vector<std::unique_ptr<Benchmark>> list;
       list.push_back(std::make_unique<ElasticKernelBenchmark>());
       list.push_back(std::make_unique<CantileverStaticBenchmark>());
+      list.push_back(std::make_unique<HybridBenchmark>());
       return list;
     }
   } // namespace
