@@ -96,7 +96,7 @@ namespace dsemfem
 
     nlohmann::json subcycling_comparison(unsigned int n_repeats)
     {
-      const double a = 0.48, t = 0.006, h = 0.006;
+      const double a = 0.96, t = 0.006, h = 0.006;
       dsem::Model model;
       model.material.young_modulus = 200e9;
       model.material.poisson_ratio = 0.3;
@@ -105,33 +105,42 @@ namespace dsemfem
       model.analysis.type = dsem::Analysis::Type::dynamic;
       fem::FemSettings fs;
       fs.degree = 1;
-      fs.subdivisions = {{80, 80, 1}};
+      fs.subdivisions = {{160, 160, 1}};
       dsem::DsemSettings ds;
       ds.layers = 7;
       ds.boundary_rule = dsem::BoundaryRule::calibrated;
       coupling::CouplingSettings cs;
-      cs.dsem_lower = {{0.222, 0.222, 0}};
-      cs.dsem_upper = {{0.258, 0.258, t}};
-      cs.dsem_region_text = "box(0.222, 0.222, 0, 0.258, 0.258, 0.006)";
+      cs.dsem_lower = {{0.462, 0.462, 0}};
+      cs.dsem_upper = {{0.498, 0.498, t}};
+      cs.dsem_region_text = "box(0.462, 0.462, 0, 0.498, 0.498, 0.006)";
       cs.overlap_width = 2 * h;
       coupling::HybridProblem problem(model, fs, ds, cs, MPI_COMM_WORLD);
 
-      const double n_lattice_steps = 1000;
+      // The patch centre sphere's u_x history (every 5 lattice steps) is the compared result.
+      const double n_lattice_steps = 500;
+      const auto &lat = problem.dsem().lattice();
+      std::size_t centre = 0;
+      for (std::size_t s = 0; s < lat.n_spheres(); ++s)
+        {
+          const auto x = lat.reference_position(s);
+          if (std::abs(x[0] - 0.48) < 1e-9 && std::abs(x[1] - 0.48) < 1e-9 && std::abs(x[2] - 0.003) < 1e-9)
+            centre = s;
+        }
       nlohmann::json out;
       std::vector<double> reference;
       for (unsigned int m : {1u, 5u})
         {
-          std::vector<double> times;
-          double energy_error = 0, difference = 0;
+          std::vector<double> times, history;
+          double energy_error = 0;
           for (unsigned int r = 0; r < n_repeats; ++r)
             {
               coupling::HybridDynamics dynamics(problem, true, m);
-              // In-plane Gaussian bump of u_x in the FE part, at rest.
+              // In-plane Gaussian bump of u_x in the FE part 0.1 m from the patch, at rest.
               const auto &points = dynamics.fem_points();
               std::vector<double> u(points.size(), 0.0), v(points.size(), 0.0);
               for (std::size_t i = 0; i < points.size(); i += 3)
                 {
-                  const double dx = points[i][0] - 0.12, dy = points[i][1] - 0.24, sigma = 4 * h;
+                  const double dx = points[i][0] - 0.36, dy = points[i][1] - 0.48, sigma = 6 * h;
                   u[i] = 1e-6 * std::exp(-(dx * dx + dy * dy) / (sigma * sigma));
                 }
               const std::size_t n_s = problem.dsem().n_spheres();
@@ -139,6 +148,7 @@ namespace dsemfem
               const auto start = Clock::now();
               double E0 = -1;
               energy_error = 0;
+              history.clear();
               const auto n_steps = static_cast<std::size_t>(std::lround(n_lattice_steps / m));
               for (std::size_t k = 0; k < n_steps; ++k)
                 {
@@ -147,26 +157,25 @@ namespace dsemfem
                   if (E0 < 0)
                     E0 = e;
                   energy_error = std::max(energy_error, std::abs(e - E0) / E0);
+                  if ((k + 1) * m % 5 == 0)
+                    history.push_back(problem.dsem_displacement().x[centre]);
                 }
               times.push_back(seconds_since(start));
-              const auto &ud = problem.dsem_displacement();
-              std::vector<double> now;
-              for (int c = 0; c < 3; ++c)
-                now.insert(now.end(), ud.component(c).begin(), ud.component(c).end());
-              if (m == 1)
-                reference = now;
-              double d2 = 0, r2 = 0;
-              for (std::size_t i = 0; i < now.size(); ++i)
-                d2 += (now[i] - reference[i]) * (now[i] - reference[i]), r2 += reference[i] * reference[i];
-              difference = std::sqrt(d2 / r2);
             }
+          if (m == 1)
+            reference = history;
+          double difference = 0, peak = 0;
+          for (std::size_t i = 0; i < history.size() && i < reference.size(); ++i)
+            difference = std::max(difference, std::abs(history[i] - reference[i])),
+            peak = std::max(peak, std::abs(reference[i]));
+          difference /= peak;
           const double time = Benchmark::median(times);
-          std::printf("subcycling m = %u: %.0f lattice steps in %.2f s, max energy error %.3f%%, lattice displacement "
-                      "against m = 1 (relative L2) %.3f%%\n",
+          std::printf("subcycling m = %u: %.0f lattice steps in %.2f s, max energy error %.3f%%, patch centre u_x history "
+                      "against m = 1: max difference %.3f%% of its peak\n",
                       m, n_lattice_steps, time, 100 * energy_error, 100 * difference);
           out["m" + std::to_string(m)] = {{"seconds", time},
                                           {"max_energy_error", energy_error},
-                                          {"l2_difference_to_m1", difference}};
+                                          {"history_difference_to_m1", difference}};
         }
       out["fem_dofs"] = problem.fem().n_dofs();
       out["spheres"] = problem.dsem().n_spheres();

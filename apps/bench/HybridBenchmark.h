@@ -2,7 +2,7 @@
 // - static: the clamped plate of data/scenes/hybrid_clamped_plate.prm with a DSEM patch covering
 //   9% of its area against the full DSEM plate at the patch's resolution (5 layers, calibrated
 //   rule): run time (set-up + solve) and the deflection of the patch core's spheres;
-// - dynamic: subcycling m = 5 against m = 1 on a plate whose FE part dominates the cost (80 x 80
+// - dynamic: subcycling m = 5 against m = 1 on a plate whose FE part dominates the cost (160 x 160
 //   Q1 cells, 37 x 37 x 7 sphere patch), an in-plane pulse: run time, energy error and the
 //   lattice displacement at the end.
 #pragma once
