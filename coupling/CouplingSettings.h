@@ -34,6 +34,9 @@ namespace coupling
     // reference, the exact small-strain partner of the linear FE.
     bool linearised_lattice = false;
 
+    // Explicit dynamics: lattice steps per FE step.
+    unsigned int subcycles = 1;
+
     // Static hybrid Newton: ||reduced residual|| <= tolerance x force scale.
     double tolerance = 1e-10;
     unsigned int max_iterations = 20;

@@ -161,6 +161,11 @@ namespace coupling
 
   void HybridDynamics::advance()
   {
+    if (!problem_.is_root())
+      {
+        time_ += dt_fem_;
+        return;
+      }
     const std::size_t n = u_fem_.size();
     const std::size_t n_s = m_dsem_.size();
     const double dt = dt_fem_, h = dt_fem_ / subcycles_;

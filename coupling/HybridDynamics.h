@@ -3,7 +3,7 @@
 // lumped mass); the lattice linearised or nonlinear, with weighted sphere masses.
 //
 // One FE step t_n -> t_n + dt_F (central differences, half-step velocities):
-//   FE trial:  v_F = v_F^{n-1/2} + dt_F M_F^-1 (f_ext - K_F u_F^n), constant over the step
+//   FE trial:  v_F = v_F^{n-1/2} + dt_F M_F^-1 (-K_F u_F^n), constant over the step
 //   m lattice substeps of dt_D = dt_F / m, each: free update v_D += dt_D M_D^-1 f_D(u_D); then the
 //              tied spheres' velocity is made equal to G v_F by impulses on both sides: with the
 //              violation g = v_D,tied - G v_F solve A Lambda = g, A = G M_F^-1 G^T + M_D,tied^-1
@@ -59,8 +59,9 @@ namespace coupling
     // are set from the FE. Default: rest.
     void set_initial_state(const std::vector<double> &u_fem, const std::vector<double> &v_fem,
                            const dsem::VectorField &u_dsem, const dsem::VectorField &v_dsem);
-    // Root: one FE step (no external loads or moving supports in this version: initial-value
-    // problems such as pulses and free vibrations; supports are held fixed).
+    // One FE step, computed on root (other ranks only advance the time). No external loads or
+    // moving supports in this version (initial-value problems such as pulses and free
+    // vibrations); supports are held fixed.
     void advance();
     double time() const { return time_; }
 

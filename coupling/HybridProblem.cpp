@@ -447,6 +447,22 @@ namespace coupling
     return points;
   }
 
+  std::vector<unsigned int> HybridProblem::fem_dof_components() const
+  {
+    std::vector<double> local;
+    for (const auto dof : fem_->locally_owned_dofs())
+      local.insert(local.end(), {double(dof), double(fem_->dof_component(dof))});
+    const std::vector<double> all = gather_on_root(local, communicator_);
+    std::vector<unsigned int> components;
+    if (is_root_)
+      {
+        components.resize(fem_->n_dofs());
+        for (std::size_t i = 0; i < all.size(); i += 2)
+          components[static_cast<std::size_t>(all[i])] = static_cast<unsigned int>(all[i + 1]);
+      }
+    return components;
+  }
+
   std::vector<std::array<double, 3>> HybridProblem::displacement_at(const std::vector<std::array<double, 3>> &points) const
   {
     std::vector<Point<dim>> p;

@@ -87,6 +87,8 @@ namespace coupling
     std::vector<GlobalDof> supported_dofs() const;
     // Support points of all FE DoFs on root (empty elsewhere).
     std::vector<std::array<double, 3>> fem_support_points() const;
+    // Vector component of every FE DoF on root (empty elsewhere).
+    std::vector<unsigned int> fem_dof_components() const;
 
     // ---- evaluation -------------------------------------------------------------------------
     // The hybrid displacement at points: the lattice's (trilinear in its cube) where the point lies

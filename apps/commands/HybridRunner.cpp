@@ -4,6 +4,7 @@
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
+#include "coupling/HybridDynamics.h"
 #include "coupling/HybridOutput.h"
 #include "coupling/HybridProblem.h"
 #include "coupling/HybridStaticSolver.h"
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace dsemfem
@@ -51,19 +53,44 @@ namespace dsemfem
     try
       {
         const dsem::Model &model = scene.model();
-        if (model.analysis.type == dsem::Analysis::Type::dynamic)
-          throw dsem::InputError("Analysis/type", "dynamic",
-                                 "static for modules = hybrid (the explicit bridging-domain scheme is not in this "
-                                 "version)");
+        const bool dynamic = model.analysis.type == dsem::Analysis::Type::dynamic;
+        if (dynamic)
+          {
+            // The explicit hybrid integrates initial-value problems with fixed supports.
+            if (!model.loads.pressures.empty())
+              throw dsem::InputError("Loads/pressure", model.loads.pressures.front().face.text,
+                                     "none in dynamic hybrid scenes (initial conditions drive them in this version)");
+            if (!model.loads.forces.empty())
+              throw dsem::InputError("Loads/forces", model.loads.forces.front().region.text,
+                                     "none in dynamic hybrid scenes (initial conditions drive them in this version)");
+            const auto &b = model.loads.body_force;
+            if (b[0] != 0 || b[1] != 0 || b[2] != 0)
+              throw dsem::InputError("Loads/body force", format(b[0]) + ", " + format(b[1]) + ", " + format(b[2]),
+                                     "0, 0, 0 in dynamic hybrid scenes");
+            for (const auto &c : model.constraints)
+              if (c.type != dsem::Constraint::Type::fixed)
+                throw dsem::InputError("Boundary conditions/constraints", c.region.text,
+                                       "fixed supports only in dynamic hybrid scenes");
+          }
         const fem::FemSettings fem_settings = FemSection::parse(scene.prm(), scene.file_name());
         const dsem::DsemSettings dsem_settings = DsemSection::parse(scene.prm());
         const coupling::CouplingSettings settings = CouplingSection::parse(scene.prm());
         std::unique_ptr<HybridRunner> runner(new HybridRunner());
         runner->problem_ =
           std::make_unique<coupling::HybridProblem>(model, fem_settings, dsem_settings, settings, MPI_COMM_WORLD);
-        runner->solver_ = std::make_unique<coupling::HybridStaticSolver>(
-          *runner->problem_, settings.linearised_lattice ? coupling::HybridStaticSolver::Lattice::linearised
-                                                         : coupling::HybridStaticSolver::Lattice::nonlinear);
+        if (dynamic)
+          {
+            runner->dynamics_ = std::make_unique<coupling::HybridDynamics>(
+              *runner->problem_, settings.linearised_lattice, settings.subcycles, model.analysis.time_step_safety);
+            if (model.analysis.time_step > 0)
+              throw dsem::InputError("Analysis/time step", format(model.analysis.time_step),
+                                     "0 in hybrid scenes (the FE step is Coupling/subcycles x the lattice's stable "
+                                     "step, " + format(runner->dynamics_->fem_time_step()) + " s here)");
+          }
+        else
+          runner->solver_ = std::make_unique<coupling::HybridStaticSolver>(
+            *runner->problem_, settings.linearised_lattice ? coupling::HybridStaticSolver::Lattice::linearised
+                                                           : coupling::HybridStaticSolver::Lattice::nonlinear);
         runner->setup_seconds_ = seconds_since(start);
         return runner;
       }
@@ -77,6 +104,11 @@ namespace dsemfem
 
   void HybridRunner::run(dsem::RunFolder &folder, nlohmann::json &summary)
   {
+    if (dynamics_)
+      {
+        run_dynamic(folder, summary);
+        return;
+      }
     coupling::HybridProblem &p = *problem_;
     fem::SolidMechanicsProblem &fem = p.fem();
     const dsem::Model &model = p.model();
@@ -257,5 +289,142 @@ namespace dsemfem
     summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
                           {"history", "history.csv"},
                           {"lines", line_names}};
+  }
+
+  void HybridRunner::run_dynamic(dsem::RunFolder &folder, nlohmann::json &summary)
+  {
+    coupling::HybridProblem &p = *problem_;
+    coupling::HybridDynamics &d = *dynamics_;
+    fem::SolidMechanicsProblem &fem = p.fem();
+    const dsem::Model &model = p.model();
+    const bool root = p.is_root();
+    const auto &lat = p.dsem().lattice();
+    const double dt = d.fem_time_step();
+    const auto n = static_cast<std::size_t>(std::ceil(model.analysis.end_time / dt - 1e-9));
+    if (root)
+      {
+        std::ostringstream s;
+        s << "hybrid explicit: FEM Q" << fem.fe().degree << ", " << fem.n_dofs() << " DoFs; DSEM " << lat.n_spheres()
+          << " spheres (" << p.tied_spheres().size() << " tied); FE step " << format(dt) << " s (FE limit "
+          << format(d.fem_stable_step()) << " s), " << d.subcycles() << " lattice steps of "
+          << format(d.dsem_time_step()) << " s each (lattice limit " << format(d.dsem_stable_step()) << " s); "
+          << n << " FE steps; set-up " << format(setup_seconds_) << " s";
+        folder.message(s.str());
+      }
+
+    // Initial velocities of the scene (later entries win) on FE nodes and spheres.
+    auto inside = [&](const dsem::Region &r, const std::array<double, 3> &x) {
+      const double tol = 1e-9 * lat.spacing();
+      switch (r.kind)
+        {
+        case dsem::Region::Kind::all:
+          return true;
+        case dsem::Region::Kind::box:
+          return r.box_contains(x, tol);
+        case dsem::Region::Kind::face:
+          return std::abs(x[r.axis] - (r.side ? model.geometry.upper()[r.axis] : model.geometry.origin[r.axis])) < tol;
+        case dsem::Region::Kind::point:
+          return false;
+        }
+      return false;
+    };
+    const auto &points = d.fem_points();
+    const std::vector<unsigned int> components = p.fem_dof_components();
+    std::vector<double> u0(points.size(), 0.0), v0(points.size(), 0.0);
+    const std::size_t n_s = p.dsem().n_spheres();
+    dsem::VectorField ud(n_s), vd(n_s);
+    if (root)
+      for (const auto &iv : model.initial_velocities)
+        {
+          for (std::size_t i = 0; i < points.size(); ++i)
+            if (inside(iv.region, points[i]))
+              v0[i] = iv.value[components[i]];
+          for (std::size_t s = 0; s < n_s; ++s)
+            if (inside(iv.region, lat.reference_position(s)))
+              vd.set(s, iv.value);
+        }
+    if (root)
+      d.set_initial_state(u0, v0, ud, vd);
+
+    std::vector<std::array<double, 3>> probe_points;
+    for (const auto &probe : model.output.probes)
+      probe_points.push_back(probe.region.kind == dsem::Region::Kind::point ? probe.region.lower
+                                                                            : std::array<double, 3>{{0, 0, 0}});
+    std::unique_ptr<dsem::CsvWriter> history;
+    if (root)
+      {
+        std::vector<std::string> columns{"step", "time", "kinetic_fem", "strain_fem", "kinetic_dsem", "strain_dsem",
+                                         "total_energy", "energy_error", "tie_violation"};
+        for (const auto &probe : model.output.probes)
+          for (const char *c : {"ux", "uy", "uz"})
+            columns.push_back(probe.name + "_" + c);
+        history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
+      }
+    coupling::HybridOutput output(p, folder.directory());
+    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0;
+    const auto start = Clock::now();
+    dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
+    for (std::size_t k = 1; k <= n; ++k)
+      {
+        d.advance();
+        double e[6] = {d.energies().kinetic_fem, d.energies().strain_fem, d.energies().kinetic_dsem,
+                       d.energies().strain_dsem, 0, root ? d.constraint_violation() : 0.0};
+        e[4] = e[0] + e[1] + e[2] + e[3];
+        if (E0 < 0)
+          E0 = e[4];
+        const double error = E0 > 0 ? (e[4] - E0) / E0 : 0.0;
+        worst_energy = std::max(worst_energy, std::abs(error));
+        worst_tie = std::max(worst_tie, e[5]);
+        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        if (history_step || field_step)
+          {
+            const auto t_out = Clock::now();
+            d.sync_fem_solution();
+            // Probes: non-point regions are not evaluated in dynamic hybrid runs (NaN).
+            std::vector<std::array<double, 3>> values = p.displacement_at(probe_points);
+            if (root && history_step)
+              {
+                std::vector<double> row{double(k), d.energy_time(), e[0], e[1], e[2], e[3], e[4], error, e[5]};
+                for (std::size_t i = 0; i < values.size(); ++i)
+                  {
+                    const bool point = model.output.probes[i].region.kind == dsem::Region::Kind::point;
+                    for (int c = 0; c < 3; ++c)
+                      row.push_back(point ? values[i][c] : std::numeric_limits<double>::quiet_NaN());
+                  }
+                history->add_row(row);
+              }
+            if (field_step && model.output.write_fields)
+              output.write(d.time());
+            output_seconds += seconds_since(t_out);
+          }
+        progress.update(k, d.time(), "energy error " + format(error));
+      }
+    progress.finish(n, d.time());
+    summary["method"] = "hybrid";
+    summary["hybrid"] = {{"fem_degree", fem.fe().degree},
+                         {"fem_dofs", fem.n_dofs()},
+                         {"spheres", n_s},
+                         {"tied_spheres", p.tied_spheres().size()},
+                         {"lattice_spacing", lat.spacing()},
+                         {"dsem_region", p.settings().dsem_region_text},
+                         {"overlap_width", p.settings().overlap_width},
+                         {"weight_floor", p.settings().weight_floor},
+                         {"lattice_kinematics", p.settings().linearised_lattice ? "linearised" : "nonlinear"},
+                         {"mpi_ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                         {"setup_s", setup_seconds_},
+                         {"output_s", output_seconds}};
+    summary["dynamic"] = {{"fem_time_step_s", dt},
+                          {"dsem_time_step_s", d.dsem_time_step()},
+                          {"subcycles", d.subcycles()},
+                          {"fem_stability_limit_s", d.fem_stable_step()},
+                          {"dsem_stability_limit_s", d.dsem_stable_step()},
+                          {"fem_steps", n},
+                          {"max_relative_energy_error", worst_energy},
+                          {"max_tie_violation_m", worst_tie},
+                          {"solve_s", seconds_since(start) - output_seconds}};
+    summary["results"] = {{"time", d.time()}, {"initial_energy", E0}, {"final_energy", d.energies().total()}};
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+                          {"history", "history.csv"}};
   }
 } // namespace dsemfem

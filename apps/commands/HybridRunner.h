@@ -1,7 +1,9 @@
 // Runs a scene with modules = hybrid: the DSEM region as a sphere lattice, the rest of the body as
 // deal.II finite elements, joined by the bridging overlap of subsection Coupling (coupling/).
-// Static analyses only in this version: one monolithic coupled solve per load step. Writes
-// history.csv, the ParaView collection hybrid.pvd (both sides, weights as fields) and the summary.
+// Static analyses: one monolithic coupled solve per load step. Dynamic analyses: the explicit
+// bridging-domain scheme with Coupling/subcycles lattice steps per FE step, from the initial
+// conditions (no loads or moving supports in this version). Writes history.csv, the ParaView
+// collection hybrid.pvd (both sides, weights as fields) and the summary.
 #pragma once
 
 #include "apps/commands/SceneRunner.h"
@@ -10,6 +12,7 @@
 
 namespace coupling
 {
+  class HybridDynamics;
   class HybridProblem;
   class HybridStaticSolver;
 } // namespace coupling
@@ -30,9 +33,11 @@ namespace dsemfem
 
   private:
     HybridRunner() = default;
+    void run_dynamic(dsem::RunFolder &folder, nlohmann::json &summary);
 
     std::unique_ptr<coupling::HybridProblem> problem_;
     std::unique_ptr<coupling::HybridStaticSolver> solver_;
+    std::unique_ptr<coupling::HybridDynamics> dynamics_;
     double setup_seconds_ = 0;
   };
 } // namespace dsemfem

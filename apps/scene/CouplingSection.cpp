@@ -35,6 +35,9 @@ namespace dsemfem
     s.declare_real("tolerance", 1e-10, ParameterRange::open(0.0, 1.0),
                    "Static convergence: ||coupled residual|| <= tolerance x max(||f_ext||, ||f_int||).");
     s.declare_integer("max iterations", 20, 1, 1000, "Newton iterations per load step before the run fails (exit 3).");
+    s.declare_integer("subcycles", 1, 1, 1000,
+                      "Dynamic analysis: lattice steps m per FE step (the FE step is m times the lattice's\n"
+                      "stable step and must stay below the FE's own limit; refused otherwise).");
     s.leave_subsection();
   }
 
@@ -64,6 +67,7 @@ namespace dsemfem
     c.linearised_lattice = prm.get(p, "lattice kinematics") == "linearised";
     c.tolerance = prm.get_double(p, "tolerance");
     c.max_iterations = static_cast<unsigned int>(prm.get_integer(p, "max iterations"));
+    c.subcycles = static_cast<unsigned int>(prm.get_integer(p, "subcycles"));
     return c;
   }
 } // namespace dsemfem

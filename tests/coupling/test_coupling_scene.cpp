@@ -89,3 +89,35 @@ TEST(CouplingScene, HybridPlateSceneFillsOneRunFolder)
   for (const auto &entry : fs::directory_iterator(out))
     EXPECT_LE(fs::last_write_time(entry.path()), summary_time) << entry.path();
 }
+
+TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
+{
+  const fs::path out = fresh_folder("bar");
+  const auto r = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const auto &d = summary["dynamic"];
+  std::printf("hybrid bar scene (m = %d): %d FE steps, max energy error %.3f%%, max tie violation %.1e m\n",
+              d["subcycles"].get<int>(), d["fem_steps"].get<int>(), 100 * d["max_relative_energy_error"].get<double>(),
+              d["max_tie_violation_m"].get<double>());
+  EXPECT_EQ(d["subcycles"].get<int>(), 5);
+  EXPECT_LT(d["max_relative_energy_error"].get<double>(), 0.01);
+  // Ties hold to round-off of the displacement (the block moves ~1e-5 m and more here).
+  EXPECT_LT(d["max_tie_violation_m"].get<double>(), 1e-18);
+  EXPECT_TRUE(fs::exists(out / "hybrid.pvd"));
+  EXPECT_NE(read(out / "history.csv").find("tie_violation"), std::string::npos);
+
+  // Too many subcycles for the FE's stable step, a fixed step, and loads are refused.
+  for (const auto &[set, parameter] : std::vector<std::pair<std::string, std::string>>{
+         {"Coupling/subcycles = 20", "Coupling/subcycles"},
+         {"Analysis/time step = 1e-8", "Analysis/time step"},
+         {"Loads/pressure = x+ : 1e6", "Loads/pressure"}})
+    {
+      const fs::path bad = fresh_folder("bar_bad");
+      const auto b = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") + " --set \"" + set + "\" --out " +
+                                 bad.string() + " --quiet");
+      EXPECT_EQ(b.exit_code, 2) << set << "\n" << b.output;
+      EXPECT_NE(b.output.find(parameter), std::string::npos) << set << "\n" << b.output;
+      EXPECT_FALSE(fs::exists(bad)) << set;
+    }
+}
