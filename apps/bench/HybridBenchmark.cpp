@@ -48,8 +48,10 @@ namespace dsemfem
                                           DsemSection::parse(hybrid_scene.prm()),
                                           CouplingSection::parse(hybrid_scene.prm()), MPI_COMM_WORLD);
           coupling::HybridStaticSolver solver(problem, coupling::HybridStaticSolver::Lattice::nonlinear);
+          const double setup = seconds_since(start);
           solver.solve(1.0);
           hybrid_times.push_back(seconds_since(start));
+          std::printf("  hybrid: set-up and factorisation %.2f s, solve %.2f s\n", setup, hybrid_times.back() - setup);
 
           start = Clock::now();
           dsem::DsemSystem system(dsem_scene.model(), DsemSection::parse(dsem_scene.prm()));

@@ -129,7 +129,8 @@ namespace
 
   // Plane-stress uniform strain (traction-free top and bottom faces), imposed on the four lateral
   // faces of the FE: u = E X with E_zz = -nu/(1-nu)(E_xx + E_yy).
-  PatchOutcome patch_test(HybridStaticSolver::Lattice lattice, CouplingSettings::Profile profile, double amplitude)
+  PatchOutcome patch_test(HybridStaticSolver::Lattice lattice, CouplingSettings::Profile profile, double amplitude,
+                          unsigned int degree = 1)
   {
     const double a = 0.06, t = 0.006, nu = 0.3;
     dsem::Model model = steel_plate(a, t);
@@ -151,7 +152,7 @@ namespace
         conditions.push_back(d);
       }
     fem::FemSettings fs;
-    fs.degree = 1;
+    fs.degree = degree;
     fs.subdivisions = {{8, 8, 2}};
     dsem::DsemSettings ds;
     ds.layers = 5;
@@ -247,4 +248,16 @@ TEST(CouplingPatch, NonlinearLatticeAgreesToOrderOfTheStrain)
       EXPECT_LT(p.residual_exact, 3 * amplitude);
       EXPECT_LT(p.displacement_error, 3 * amplitude);
     }
+}
+
+TEST(CouplingPatch, QuadraticElementsLeaveGhostForces)
+{
+  // Q2: the lattice sees a triquadratic field through its trilinear cubes, so the exactness of the
+  // Q1 case (docs/coupling.md) is lost: measured 14% of the largest support reaction at the exact
+  // field, 0.17% in the solved displacement. The bound is what the plate test can tolerate.
+  const PatchOutcome p = patch_test(HybridStaticSolver::Lattice::linearised, CouplingSettings::Profile::linear, 1e-3, 2);
+  std::printf("patch test with Q2 (linearised lattice): residual at the exact field / typical nodal force = %.3e; "
+              "solved: displacement error %.3e\n",
+              p.residual_exact, p.displacement_error);
+  EXPECT_LT(p.displacement_error, 1e-2);
 }
