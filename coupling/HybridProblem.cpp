@@ -331,6 +331,36 @@ namespace coupling
       throw std::runtime_error(std::to_string(n_missing) + " tied sphere centres were not found in any FE cell");
   }
 
+  std::vector<std::size_t> HybridProblem::spheres_in(const dsem::Region &region) const
+  {
+    const dsem::CubicLattice &lat = dsem_->lattice();
+    const double tol = 1e-6 * lat.spacing();
+    const dsem::Geometry &body = model_.geometry;
+    std::vector<std::size_t> spheres;
+    for (std::size_t s = 0; s < lat.n_spheres(); ++s)
+      {
+        const auto x = lat.reference_position(s);
+        bool in = false;
+        switch (region.kind)
+          {
+          case dsem::Region::Kind::all:
+            in = true;
+            break;
+          case dsem::Region::Kind::box:
+            in = region.box_contains(x, tol);
+            break;
+          case dsem::Region::Kind::face:
+            in = std::abs(x[region.axis] - (region.side ? body.upper()[region.axis] : body.origin[region.axis])) < tol;
+            break;
+          case dsem::Region::Kind::point:
+            break;
+          }
+        if (in)
+          spheres.push_back(s);
+      }
+    return spheres;
+  }
+
   void HybridProblem::dsem_external_force(double t, dsem::VectorField &f) const
   {
     dsem_->external_force(t, f);

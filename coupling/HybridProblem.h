@@ -69,6 +69,9 @@ namespace coupling
     long tie_number(std::size_t sphere) const { return tie_number_[sphere]; }
     // Row 3 k + c: component c of tied sphere k as a combination of FE DoFs (root; empty elsewhere).
     const std::vector<std::vector<TieEntry>> &tie_rows() const { return tie_rows_; }
+    // Spheres in a region of the body (faces of the body only where the lattice reaches them;
+    // points select none). Root.
+    std::vector<std::size_t> spheres_in(const dsem::Region &region) const;
     // External force on the spheres at t with the weights applied (overwrites f).
     void dsem_external_force(double t, dsem::VectorField &f) const;
     // Sets the tied spheres of u from a full FE vector (root).

@@ -266,6 +266,21 @@ namespace coupling
     problem_.scatter(r.fem_full, residual_vector);
     fem.set_residual(residual_vector);
     fem.set_time(t);
+    lattice_residual_ = r.dsem_full;
     return report;
+  }
+
+  std::array<double, 3> HybridStaticSolver::lattice_reaction(const std::vector<std::size_t> &spheres) const
+  {
+    std::array<double, 3> f{{0, 0, 0}};
+    if (lattice_residual_.empty())
+      return f;
+    const dsem::DsemSystem &dsem = problem_.dsem();
+    for (const std::size_t s : spheres)
+      if (problem_.tie_number(s) < 0)
+        for (int c = 0; c < 3; ++c)
+          if (dsem.is_constrained(3 * s + c))
+            f[c] += lattice_residual_[3 * s + c];
+    return f;
   }
 } // namespace coupling

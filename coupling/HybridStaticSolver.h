@@ -60,6 +60,12 @@ namespace coupling
     // Sets the prescribed values at t (FE supports, lattice supports, ties) and evaluates g.
     Residual residual(double t);
 
+    // Root: resistance minus load per lattice DoF at the last converged state; its entries at
+    // supported, untied DoFs are the lattice's support reactions.
+    const std::vector<double> &lattice_residual() const { return lattice_residual_; }
+    // Root: the lattice's support reaction summed over `spheres` (supported, untied DoFs only).
+    std::array<double, 3> lattice_reaction(const std::vector<std::size_t> &spheres) const;
+
     std::size_t n_unknowns() const { return n_unknowns_; }
     std::size_t n_fem_unknowns() const { return n_fem_unknowns_; }
     // FE DoFs that are no unknowns because only switched-off (core) cells touch them.
@@ -75,6 +81,7 @@ namespace coupling
     // Root only: DoF -> unknown (or -1), the lattice tangent at the reference, the factorisation.
     std::vector<long> fem_unknown_, dsem_unknown_;
     Eigen::SparseMatrix<double> dsem_tangent_;
+    std::vector<double> lattice_residual_;
     std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> cholesky_;
   };
 } // namespace coupling

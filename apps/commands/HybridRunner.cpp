@@ -147,12 +147,18 @@ namespace dsemfem
           }
       return values;
     };
+    // Reactions: the FE supports plus the lattice's supported spheres in the region (where the
+    // lattice reaches a supported body face, its untied spheres carry part of the reaction).
+    std::vector<std::vector<std::size_t>> reaction_spheres;
+    for (const auto &r : model.output.reactions)
+      reaction_spheres.push_back(root ? p.spheres_in(r.region) : std::vector<std::size_t>{});
     auto reactions = [&]() {
       std::vector<std::array<double, 3>> values;
-      for (const auto &r : fem.reaction_regions())
+      for (std::size_t i = 0; i < fem.reaction_regions().size(); ++i)
         {
-          const auto f = fem.reaction_force(r);
-          values.push_back({{f[0], f[1], f[2]}});
+          const auto f = fem.reaction_force(fem.reaction_regions()[i]);
+          const auto g = solver_->lattice_reaction(reaction_spheres[i]);
+          values.push_back({{f[0] + g[0], f[1] + g[1], f[2] + g[2]}});
         }
       return values;
     };

@@ -121,3 +121,16 @@ TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
       EXPECT_FALSE(fs::exists(bad)) << set;
     }
 }
+
+TEST(CouplingScene, PatchOnAClampedEdgeKeepsTheLoadBalance)
+{
+  // The DSEM region reaches the clamped face x-: its core spheres there are lattice supports, and
+  // their reactions are part of the total.
+  const fs::path out = fresh_folder("edge");
+  const auto r = run_dsemfem("run " + scene_path("hybrid_clamped_plate.prm") +
+                             " --set \"Coupling/dsem region = box(0, 0.036, 0, 0.048, 0.084, 0.006)\" --out " +
+                             out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_NEAR(summary["results"]["reaction_forces"]["total"][2].get<double>(), 14400.0, 1e-8 * 14400);
+}
