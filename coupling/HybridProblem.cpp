@@ -84,9 +84,9 @@ namespace coupling
     if (dsem_settings.convention != dsem::GeometryConvention::centres)
       throw dsem::InputError("DSEM/convention", "filled",
                              "centres in hybrid scenes (lattice cubes must fill the FE cells exactly)");
-    if (model.material.plasticity != dsem::PlasticityModel::none)
-      throw dsem::InputError("Material/plasticity", model.material.plasticity == dsem::PlasticityModel::j2 ? "j2" : "spring",
-                             "none in hybrid scenes (the elastoplastic hybrid solve is not in this version)");
+    if (model.material.plasticity == dsem::PlasticityModel::spring)
+      throw dsem::InputError("Material/plasticity", "spring",
+                             "none or j2 in hybrid scenes (the FE side has no spring plasticity)");
     for (const dsem::RegionForce &f : model.loads.forces)
       if (f.region.kind == dsem::Region::Kind::all ||
           (f.region.kind != dsem::Region::Kind::face &&
@@ -416,6 +416,11 @@ namespace coupling
   {
     FemProblem::MatrixType K;
     fem_->assemble_elastic_stiffness(K);
+    return gather_matrix(K);
+  }
+
+  Eigen::SparseMatrix<double> HybridProblem::gather_matrix(const FemProblem::MatrixType &K) const
+  {
     std::vector<double> local;
     const Epetra_CrsMatrix &A = K.trilinos_matrix();
     for (int row = 0; row < A.NumMyRows(); ++row)

@@ -86,6 +86,8 @@ namespace coupling
     // The weighted, unconstrained elastic FE stiffness on root (empty elsewhere); gathered with
     // Epetra row views (deal.II's matrix iterator copies the row at every step).
     Eigen::SparseMatrix<double> fem_stiffness() const;
+    // Any FE matrix (e.g. the consistent tangent) gathered on root the same way.
+    Eigen::SparseMatrix<double> gather_matrix(const FemProblem::MatrixType &K) const;
     // Supported FE DoFs on root (sorted, unique; empty elsewhere).
     std::vector<GlobalDof> supported_dofs() const;
     // Support points of all FE DoFs on root (empty elsewhere).

@@ -1,8 +1,10 @@
 #include "coupling/HybridStaticSolver.h"
 
+#include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/lac/affine_constraints.h>
 
 #include <algorithm>
 #include <cmath>
@@ -90,23 +92,13 @@ namespace coupling
                 if (fem_unknown_[e.dof] >= 0)
                   p.emplace_back(n_fem + dof, fem_unknown_[e.dof], e.value);
           }
-        Eigen::SparseMatrix<double> P(n_fem + n_dsem, n_unknowns_);
-        P.setFromTriplets(p.begin(), p.end());
+        P_.resize(n_fem + n_dsem, n_unknowns_);
+        P_.setFromTriplets(p.begin(), p.end());
 
-        const dsem::LatticeState state = dsem.initial_state();
-        dsem_tangent_ = dsem.tangent(dsem::VectorField(dsem.n_spheres()), state, state);
-        // diag(K_F, K_D) as one matrix.
-        for (int k = 0; k < K_fem.outerSize(); ++k)
-          for (Eigen::SparseMatrix<double>::InnerIterator it(K_fem, k); it; ++it)
-            t.emplace_back(it.row(), it.col(), it.value());
-        for (int k = 0; k < dsem_tangent_.outerSize(); ++k)
-          for (Eigen::SparseMatrix<double>::InnerIterator it(dsem_tangent_, k); it; ++it)
-            t.emplace_back(n_fem + it.row(), n_fem + it.col(), it.value());
-        Eigen::SparseMatrix<double> K_all(n_fem + n_dsem, n_fem + n_dsem);
-        K_all.setFromTriplets(t.begin(), t.end());
-        const Eigen::SparseMatrix<double> K_reduced = P.transpose() * (K_all * P);
-        cholesky_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
-        cholesky_->compute(K_reduced);
+        committed_ = dsem.initial_state();
+        trial_ = committed_;
+        dsem_tangent_ = dsem.tangent(dsem::VectorField(dsem.n_spheres()), committed_, committed_);
+        factorize(K_fem);
         counts[0] = cholesky_->info() == Eigen::Success ? 1 : 0;
         counts[1] = static_cast<long>(n_unknowns_);
         counts[2] = static_cast<long>(n_fem_unknowns_);
@@ -117,6 +109,35 @@ namespace coupling
                              "do not remove every rigid motion, or a zero-energy mode where a weight vanishes)");
     n_unknowns_ = static_cast<std::size_t>(counts[1]);
     n_fem_unknowns_ = static_cast<std::size_t>(counts[2]);
+    fem_plastic_ = fem.is_plastic();
+    dsem_plastic_ = problem_.dsem().has_plasticity();
+    if (dsem_plastic_ && lattice_ == Lattice::linearised)
+      throw dsem::InputError("Coupling/lattice kinematics", "linearised",
+                             "nonlinear with plasticity (the linearised lattice is elastic)");
+  }
+
+  bool HybridStaticSolver::factorize(const Eigen::SparseMatrix<double> &K_fem)
+  {
+    const std::size_t n_fem = static_cast<std::size_t>(K_fem.rows());
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(K_fem.nonZeros() + dsem_tangent_.nonZeros());
+    for (int k = 0; k < K_fem.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(K_fem, k); it; ++it)
+        t.emplace_back(it.row(), it.col(), it.value());
+    for (int k = 0; k < dsem_tangent_.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(dsem_tangent_, k); it; ++it)
+        t.emplace_back(n_fem + it.row(), n_fem + it.col(), it.value());
+    const auto n_all = static_cast<Eigen::Index>(n_fem + dsem_tangent_.rows());
+    Eigen::SparseMatrix<double> K_all(n_all, n_all);
+    K_all.setFromTriplets(t.begin(), t.end());
+    const Eigen::SparseMatrix<double> K_reduced = P_.transpose() * (K_all * P_);
+    if (!cholesky_)
+      {
+        cholesky_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
+        cholesky_->analyzePattern(K_reduced);
+      }
+    cholesky_->factorize(K_reduced);
+    return cholesky_->info() == Eigen::Success;
   }
 
   HybridStaticSolver::Residual HybridStaticSolver::residual(double t)
@@ -158,9 +179,7 @@ namespace coupling
         else
           {
             dsem::VectorField f(n_s);
-            const dsem::LatticeState state = dsem.initial_state();
-            dsem::LatticeState trial = state;
-            dsem.internal_forces(u_dsem, f, state, trial);
+            dsem.internal_forces(u_dsem, f, committed_, trial_);
             for (std::size_t s = 0; s < n_s; ++s)
               for (int c = 0; c < 3; ++c)
                 f_dsem[3 * s + c] = f.component(c)[s];
@@ -236,6 +255,23 @@ namespace coupling
               << " (large lattice deformation with the reference tangent; use smaller load steps)";
             throw dsem::RunFailure(s.str());
           }
+        if (fem_plastic_)
+          {
+            // The FE's consistent tangent at the current state (return mapping from the committed
+            // history), unconstrained: the supports are eliminated by P.
+            dealii::AffineConstraints<double> none;
+            none.reinit(fem.locally_relevant_dofs());
+            none.close();
+            fem::SolidMechanicsProblem::VectorType f_ext, f_int;
+            fem.external_force(t, f_ext);
+            fem.assemble_system(fem.ghosted_solution(), f_ext, none, f_int);
+            const Eigen::SparseMatrix<double> K = problem_.gather_matrix(fem.system_matrix());
+            long ok = root ? (factorize(K) ? 1 : 0) : 1;
+            MPI_Bcast(&ok, 1, MPI_LONG, 0, problem_.communicator());
+            if (!ok)
+              throw dsem::RunFailure("hybrid static solve at t = " + std::to_string(t) +
+                                     ": the coupled tangent is not positive definite (plastic collapse?)");
+          }
         std::vector<double> u_fem = problem_.gather(fem.solution());
         if (root)
           {
@@ -266,6 +302,10 @@ namespace coupling
     problem_.scatter(r.fem_full, residual_vector);
     fem.set_residual(residual_vector);
     fem.set_time(t);
+    if (fem_plastic_)
+      fem.commit_history();
+    if (root && dsem_plastic_)
+      committed_ = trial_;
     lattice_residual_ = r.dsem_full;
     return report;
   }

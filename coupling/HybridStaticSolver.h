@@ -6,9 +6,12 @@
 // definite once the supports remove the rigid motions: one sparse Cholesky (CHOLMOD) on rank 0.
 // Why monolithic and not a partitioned (Schwarz) iteration: see docs/coupling.md.
 //
-// Linear elastic FE (small strain). The lattice is either linearised at the reference (the exact
-// small-strain partner of the FE: the patch test is then exact) or the objective lattice with its
-// geometric nonlinearity, solved by modified Newton with the reference tangent.
+// Small-strain FE, linear elastic or J2 (then the FE's consistent tangent is reassembled and the
+// coupled matrix refactorised every iteration, and the FE history is committed on convergence).
+// The lattice is either linearised at the reference (the exact small-strain partner of the linear
+// FE: the patch test is then exact; elastic only) or the objective lattice with its geometric
+// nonlinearity and optional J2 (per-sphere return mapping), iterated with its reference elastic
+// tangent (modified Newton on the lattice part).
 #pragma once
 
 #include "coupling/HybridProblem.h"
@@ -72,16 +75,26 @@ namespace coupling
     std::size_t n_inactive_fem_dofs() const { return n_inactive_; }
     Lattice lattice() const { return lattice_; }
 
+    bool is_plastic() const { return fem_plastic_ || dsem_plastic_; }
+    // Root: the lattice's committed plastic state (empty without plasticity).
+    const dsem::LatticeState &lattice_state() const { return committed_; }
+
   private:
     void build_reduced_system();
+    // Root: factorises P^T diag(K_fem, K_D) P.
+    bool factorize(const Eigen::SparseMatrix<double> &K_fem);
 
     HybridProblem &problem_;
     Lattice lattice_;
     std::size_t n_unknowns_ = 0, n_fem_unknowns_ = 0, n_inactive_ = 0;
     // Root only: DoF -> unknown (or -1), the lattice tangent at the reference, the factorisation.
     std::vector<long> fem_unknown_, dsem_unknown_;
-    Eigen::SparseMatrix<double> dsem_tangent_;
+    Eigen::SparseMatrix<double> dsem_tangent_, P_;
     std::vector<double> lattice_residual_;
+    // J2 plasticity: the FE's quadrature-point history lives in the FE problem; the lattice's
+    // committed and trial states here (root).
+    bool fem_plastic_ = false, dsem_plastic_ = false;
+    dsem::LatticeState committed_, trial_;
     std::unique_ptr<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>> cholesky_;
   };
 } // namespace coupling

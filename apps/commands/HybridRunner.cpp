@@ -67,6 +67,8 @@ namespace dsemfem
             if (b[0] != 0 || b[1] != 0 || b[2] != 0)
               throw dsem::InputError("Loads/body force", format(b[0]) + ", " + format(b[1]) + ", " + format(b[2]),
                                      "0, 0, 0 in dynamic hybrid scenes");
+            if (model.material.plasticity != dsem::PlasticityModel::none)
+              throw dsem::InputError("Material/plasticity", "j2", "none in dynamic hybrid scenes");
             for (const auto &c : model.constraints)
               if (c.type != dsem::Constraint::Type::fixed)
                 throw dsem::InputError("Boundary conditions/constraints", c.region.text,

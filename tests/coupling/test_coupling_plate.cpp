@@ -145,3 +145,59 @@ TEST(CouplingPlate, ClampedPlateMatchesFullFem)
       EXPECT_LT(c.kink, 0.01);
     }
 }
+
+TEST(CouplingPlate, ElastoplasticClampedPlateAgainstFullFem)
+{
+  // J2, sigma_y = 250 MPa, perfectly plastic; pressure to 4 MPa in 2 steps: the clamped edges
+  // yield, in the FE part, the lattice at the centre stays elastic. Centre deflection against full
+  // FEM. (At 6 MPa the lattice yields too and the hybrid is 5.6% stiffer than full FEM, the full
+  // DSEM plate 19.7%: the lattice's own J2 in a 5-layer plate, see docs/coupling.md.)
+  dsem::Model model = clamped_plate();
+  model.material.plasticity = dsem::PlasticityModel::j2;
+  model.material.yield_stress = 250e6;
+  model.material.hardening_modulus = 0;
+  const double q_max = 4e6;
+  model.loads.pressures.front().value = dsem::TimeFunction{"q*t", [q_max](double s) { return q_max * s; }};
+  const std::vector<dealii::Point<3>> centre{dealii::Point<3>(a / 2, a / 2, t / 2)};
+  const unsigned int n_steps = 2;
+  std::vector<double> reference;
+  {
+    fem::SolidMechanicsProblem fem(model, plate_mesh(), MPI_COMM_WORLD);
+    fem.setup();
+    fem::StaticSolver solver(fem);
+    for (unsigned int k = 1; k <= n_steps; ++k)
+      {
+        solver.advance_to(double(k) / n_steps);
+        reference.push_back(fem.displacement_at(centre)[0][2]);
+      }
+  }
+  dsem::DsemSettings ds;
+  ds.layers = 5;
+  ds.boundary_rule = dsem::BoundaryRule::calibrated;
+  CouplingSettings cs;
+  cs.dsem_lower = {{0.03, 0.03, 0}};
+  cs.dsem_upper = {{0.09, 0.09, t}};
+  cs.dsem_region_text = "box(0.03, 0.03, 0, 0.09, 0.09, 0.006)";
+  cs.overlap_width = 0.015;
+  cs.max_iterations = 100;
+  HybridProblem problem(model, plate_mesh(), ds, cs, MPI_COMM_WORLD);
+  HybridStaticSolver solver(problem, HybridStaticSolver::Lattice::nonlinear);
+  double worst = 0;
+  for (unsigned int k = 1; k <= n_steps; ++k)
+    {
+      const auto report = solver.solve(double(k) / n_steps);
+      const double w = problem.displacement_at({{{a / 2, a / 2, t / 2}}})[0][2];
+      const double error = std::abs(w - reference[k - 1]) / std::abs(reference[k - 1]);
+      worst = std::max(worst, error);
+      const auto &eps = solver.lattice_state().equivalent_plastic_strain;
+      double eps_max = 0;
+      std::size_t n_plastic = 0;
+      for (double e : eps)
+        eps_max = std::max(eps_max, e), n_plastic += e > 0 ? 1 : 0;
+      std::printf("elastoplastic hybrid plate, q = %.1f MPa: %u iterations (residual %.1e), centre w = %.6e (full FEM "
+                  "%.6e), error %.3f%%; lattice: %zu plastic spheres, max equivalent plastic strain %.2e\n",
+                  q_max * k / n_steps / 1e6, report.iterations, report.residual, w, reference[k - 1], 100 * error,
+                  n_plastic, eps_max);
+    }
+  EXPECT_LT(worst, 0.02);
+}

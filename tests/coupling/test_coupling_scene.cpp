@@ -51,7 +51,8 @@ TEST(CouplingScene, BadInputExitsWithCode2NamingTheParameter)
     {"Coupling/weight floor = 1.5", "Coupling/weight floor"},     // weights outside [0, 1]
     {"Coupling/weight floor = -0.2", "Coupling/weight floor"},
     {"FEM/subdivisions = 20, 20, 3", "FEM/subdivisions"}, // 2 mm thick cells, no multiple of L = 1.5 mm
-    {"Material/plasticity = j2", "Material/plasticity"},
+    {"Material/plasticity = spring", "Material/plasticity"},
+    {"Material/plasticity = j2\" --set \"Coupling/lattice kinematics = linearised", "Coupling/lattice kinematics"},
     {"DSEM/convention = filled", "DSEM/convention"},
   };
   for (const Case &c : cases)
