@@ -430,9 +430,10 @@ namespace coupling
         int *columns = nullptr;
         A.ExtractMyRowView(row, n_entries, values, columns);
         const double global_row = double(A.RowMap().GID64(row));
+        // Stored zeros are kept: every gathered matrix then has the sparsity of the FE system, so
+        // the coupled matrix keeps one pattern and its symbolic factorisation can be reused.
         for (int j = 0; j < n_entries; ++j)
-          if (values[j] != 0.0)
-            local.insert(local.end(), {global_row, double(A.ColMap().GID64(columns[j])), values[j]});
+          local.insert(local.end(), {global_row, double(A.ColMap().GID64(columns[j])), values[j]});
       }
     const std::vector<double> all = gather_on_root(local, communicator_);
     const auto n = static_cast<Eigen::Index>(fem_->n_dofs());
