@@ -161,11 +161,22 @@ namespace coupling
 
   void HybridDynamics::advance()
   {
+    // Distributed FE loads (weighted by w_F) at t_n: collective.
+    std::vector<double> f_ext_fem;
+    const bool fem_loads = !problem_.fem().external_loads().empty();
+    if (fem_loads)
+      {
+        fem::SolidMechanicsProblem::VectorType f;
+        problem_.fem().external_force(time_, f);
+        f_ext_fem = problem_.gather(f);
+      }
     if (!problem_.is_root())
       {
         time_ += dt_fem_;
         return;
       }
+    const bool dsem_loads = problem_.dsem().has_loads();
+    dsem::VectorField f_ext_dsem;
     const std::size_t n = u_fem_.size();
     const std::size_t n_s = m_dsem_.size();
     const double dt = dt_fem_, h = dt_fem_ / subcycles_;
@@ -181,7 +192,7 @@ namespace coupling
         // Leapfrog start: v^{-1/2} = v^0 - dt/2 a^0 on each side.
         for (std::size_t i = 0; i < n; ++i)
           if (fem_free_[i] >= 0)
-            v_fem_[i] += 0.5 * dt * Ku[i] / m_fem_[i];
+            v_fem_[i] -= 0.5 * dt * ((fem_loads ? f_ext_fem[i] : 0.0) - Ku[i]) / m_fem_[i];
         lattice_force(u_dsem, f_lattice);
         for (std::size_t s = 0; s < n_s; ++s)
           for (int c = 0; c < 3; ++c)
@@ -193,7 +204,7 @@ namespace coupling
     std::vector<double> v_new(n, 0.0);
     for (std::size_t i = 0; i < n; ++i)
       if (fem_free_[i] >= 0)
-        v_new[i] = v_fem_[i] - dt * Ku[i] / m_fem_[i];
+        v_new[i] = v_fem_[i] + dt * ((fem_loads ? f_ext_fem[i] : 0.0) - Ku[i]) / m_fem_[i];
 
     // Lattice substeps. After each free lattice update the tied spheres' velocity is made equal to
     // G v_F by impulses on both sides (A lambda = g); the FE velocity is the one of its step, so its
@@ -201,6 +212,7 @@ namespace coupling
     // that u_D,tied = G u_F holds after every substep.
     dsem::VectorField v_before = v_dsem_, v_first;
     std::vector<double> v_fem_first;
+    double step_work = 0;
     dsem_strain_.assign(3 * n_s, 0.0);
     std::vector<double> du_fem(n, 0.0);
     Eigen::VectorXd g(3 * tied.size());
@@ -211,6 +223,13 @@ namespace coupling
           for (std::size_t s = 0; s < n_s; ++s)
             for (int c = 0; c < 3; ++c)
               dsem_strain_[3 * s + c] = -0.5 * u_dsem.component(c)[s] * f_lattice[3 * s + c];
+        if (dsem_loads)
+          {
+            problem_.dsem_external_force(time_ + step * h, f_ext_dsem);
+            for (std::size_t s = 0; s < n_s; ++s)
+              for (int c = 0; c < 3; ++c)
+                f_lattice[3 * s + c] += f_ext_dsem.component(c)[s];
+          }
         for (std::size_t s = 0; s < n_s; ++s)
           for (int c = 0; c < 3; ++c)
             if (!dsem.is_constrained(3 * s + c) || problem_.tie_number(s) >= 0)
@@ -235,7 +254,12 @@ namespace coupling
             v_dsem_.component(c)[tied[k]] -= lambda[3 * k + c] / m_dsem_[tied[k]];
         for (std::size_t s = 0; s < n_s; ++s)
           for (int c = 0; c < 3; ++c)
-            u_dsem.component(c)[s] += h * v_dsem_.component(c)[s];
+            {
+              u_dsem.component(c)[s] += h * v_dsem_.component(c)[s];
+              // Work of the load held over the substep.
+              if (dsem_loads)
+                step_work += f_ext_dsem.component(c)[s] * h * v_dsem_.component(c)[s];
+            }
         // Only the DoFs the ties touch change velocity within the step; the rest move by dt v_F.
         for (const std::size_t i : tied_fem_dofs_)
           du_fem[i] += h * v_new[i];
@@ -265,9 +289,16 @@ namespace coupling
           energies_.strain_dsem += dsem_strain_[3 * s + c];
         }
     energy_time_ = time_;
+    energies_.external_work = external_work_; // the work up to t_n
 
     for (std::size_t i = 0; i < n; ++i)
-      u_fem_[i] += is_tied_fem_[i] ? du_fem[i] : dt * v_new[i];
+      {
+        const double du = is_tied_fem_[i] ? du_fem[i] : dt * v_new[i];
+        if (fem_loads)
+          step_work += f_ext_fem[i] * du;
+        u_fem_[i] += du;
+      }
+    external_work_ += step_work;
     v_fem_ = std::move(v_new);
     time_ += dt;
   }

@@ -3,9 +3,9 @@
 // lumped mass); the lattice linearised or nonlinear, with weighted sphere masses.
 //
 // One FE step t_n -> t_n + dt_F (central differences, half-step velocities):
-//   FE trial:  v_F = v_F^{n-1/2} + dt_F M_F^-1 (-K_F u_F^n), constant over the step
-//   m lattice substeps of dt_D = dt_F / m, each: free update v_D += dt_D M_D^-1 f_D(u_D); then the
-//              tied spheres' velocity is made equal to G v_F by impulses on both sides: with the
+//   FE trial:  v_F = v_F^{n-1/2} + dt_F M_F^-1 (f_ext(t_n) - K_F u_F^n), constant over the step
+//   m lattice substeps of dt_D = dt_F / m, each: free update v_D += dt_D M_D^-1 (f_D(u_D) + f_ext);
+//              then the tied spheres' velocity is made equal to G v_F by impulses on both sides: with the
 //              violation g = v_D,tied - G v_F solve A Lambda = g, A = G M_F^-1 G^T + M_D,tied^-1
 //              (the full matrix, no row-sum lumping, applied through the Woodbury identity with
 //              B = M_F + G^T M_D G on the tied FE DoFs, factorised once), v_F += M_F^-1 G^T Lambda,
@@ -40,7 +40,10 @@ namespace coupling
     struct Energies
     {
       double kinetic_fem = 0, strain_fem = 0, kinetic_dsem = 0, strain_dsem = 0;
+      double external_work = 0; // work of the loads (held over each FE step / lattice substep)
       double total() const { return kinetic_fem + strain_fem + kinetic_dsem + strain_dsem; }
+      // Zero for exact conservation: total - work - initial total.
+      double balance(double initial) const { return total() - external_work - initial; }
     };
 
     // subcycles m >= 1. Throws dsem::InputError (Coupling/subcycles) when dt_F = m dt_D exceeds
@@ -59,9 +62,9 @@ namespace coupling
     // are set from the FE. Default: rest.
     void set_initial_state(const std::vector<double> &u_fem, const std::vector<double> &v_fem,
                            const dsem::VectorField &u_dsem, const dsem::VectorField &v_dsem);
-    // One FE step, computed on root (other ranks only advance the time). No external loads or
-    // moving supports in this version (initial-value problems such as pulses and free
-    // vibrations); supports are held fixed.
+    // One FE step. Collective (the FE loads are assembled distributed), computed on root. Loads
+    // (weighted pressures, body force) are held over each FE step / lattice substep; supports
+    // are held fixed (no moving supports in this version).
     void advance();
     double time() const { return time_; }
 
@@ -106,5 +109,6 @@ namespace coupling
     // Per-DoF energy parts at energy_time_ (FE: 2 entries per DoF kinetic, strain; lattice per DoF).
     std::vector<double> fem_kinetic_, fem_strain_, dsem_kinetic_, dsem_strain_;
     Energies energies_;
+    double external_work_ = 0;
   };
 } // namespace coupling

@@ -56,17 +56,10 @@ namespace dsemfem
         const bool dynamic = model.analysis.type == dsem::Analysis::Type::dynamic;
         if (dynamic)
           {
-            // The explicit hybrid integrates initial-value problems with fixed supports.
-            if (!model.loads.pressures.empty())
-              throw dsem::InputError("Loads/pressure", model.loads.pressures.front().face.text,
-                                     "none in dynamic hybrid scenes (initial conditions drive them in this version)");
+            // The explicit hybrid takes pressures and body force (weighted on both sides), fixed supports.
             if (!model.loads.forces.empty())
               throw dsem::InputError("Loads/forces", model.loads.forces.front().region.text,
-                                     "none in dynamic hybrid scenes (initial conditions drive them in this version)");
-            const auto &b = model.loads.body_force;
-            if (b[0] != 0 || b[1] != 0 || b[2] != 0)
-              throw dsem::InputError("Loads/body force", format(b[0]) + ", " + format(b[1]) + ", " + format(b[2]),
-                                     "0, 0, 0 in dynamic hybrid scenes");
+                                     "none in dynamic hybrid scenes (pressures and body force only)");
             if (model.material.plasticity != dsem::PlasticityModel::none)
               throw dsem::InputError("Material/plasticity", "j2", "none in dynamic hybrid scenes");
             for (const auto &c : model.constraints)
@@ -362,14 +355,14 @@ namespace dsemfem
     if (root)
       {
         std::vector<std::string> columns{"step", "time", "kinetic_fem", "strain_fem", "kinetic_dsem", "strain_dsem",
-                                         "total_energy", "energy_error", "tie_violation"};
+                                         "total_energy", "external_work", "energy_error", "tie_violation"};
         for (const auto &probe : model.output.probes)
           for (const char *c : {"ux", "uy", "uz"})
             columns.push_back(probe.name + "_" + c);
         history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
       }
     coupling::HybridOutput output(p, folder.directory());
-    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0;
+    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0, scale = 0;
     const auto start = Clock::now();
     dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
     for (std::size_t k = 1; k <= n; ++k)
@@ -380,8 +373,12 @@ namespace dsemfem
         e[4] = e[0] + e[1] + e[2] + e[3];
         if (E0 < 0)
           E0 = e[4];
-        const double error = E0 > 0 ? (e[4] - E0) / E0 : 0.0;
-        worst_energy = std::max(worst_energy, std::abs(error));
+        // Balance relative to the largest energy scale so far (initial energy or work put in); the
+        // summary reports max |balance| over the run / the largest scale of the run.
+        scale = std::max({scale, std::abs(E0), std::abs(d.energies().external_work), e[4]});
+        const double balance = d.energies().balance(E0);
+        const double error = scale > 0 ? balance / scale : 0.0;
+        worst_energy = std::max(worst_energy, std::abs(balance));
         worst_tie = std::max(worst_tie, e[5]);
         const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
         const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
@@ -393,7 +390,8 @@ namespace dsemfem
             std::vector<std::array<double, 3>> values = p.displacement_at(probe_points);
             if (root && history_step)
               {
-                std::vector<double> row{double(k), d.energy_time(), e[0], e[1], e[2], e[3], e[4], error, e[5]};
+                std::vector<double> row{double(k), d.energy_time(), e[0], e[1], e[2], e[3], e[4],
+                                        d.energies().external_work, error, e[5]};
                 for (std::size_t i = 0; i < values.size(); ++i)
                   {
                     const bool point = model.output.probes[i].region.kind == dsem::Region::Kind::point;
@@ -428,10 +426,13 @@ namespace dsemfem
                           {"fem_stability_limit_s", d.fem_stable_step()},
                           {"dsem_stability_limit_s", d.dsem_stable_step()},
                           {"fem_steps", n},
-                          {"max_relative_energy_error", worst_energy},
+                          {"max_relative_energy_error", scale > 0 ? worst_energy / scale : 0.0},
                           {"max_tie_violation_m", worst_tie},
                           {"solve_s", seconds_since(start) - output_seconds}};
-    summary["results"] = {{"time", d.time()}, {"initial_energy", E0}, {"final_energy", d.energies().total()}};
+    summary["results"] = {{"time", d.time()},
+                          {"initial_energy", E0},
+                          {"final_energy", d.energies().total()},
+                          {"external_work", d.energies().external_work}};
     summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
                           {"history", "history.csv"}};
   }

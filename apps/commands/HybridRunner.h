@@ -1,8 +1,8 @@
 // Runs a scene with modules = hybrid: the DSEM region as a sphere lattice, the rest of the body as
 // deal.II finite elements, joined by the bridging overlap of subsection Coupling (coupling/).
 // Static analyses: one monolithic coupled solve per load step. Dynamic analyses: the explicit
-// bridging-domain scheme with Coupling/subcycles lattice steps per FE step, from the initial
-// conditions (no loads or moving supports in this version). Writes history.csv, the ParaView
+// bridging-domain scheme with Coupling/subcycles lattice steps per FE step (pressures, body force,
+// initial velocities, fixed supports; no region forces or moving supports in this version). Writes history.csv, the ParaView
 // collection hybrid.pvd (both sides, weights as fields) and the summary.
 #pragma once
 

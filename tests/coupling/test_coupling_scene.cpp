@@ -108,11 +108,11 @@ TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
   EXPECT_TRUE(fs::exists(out / "hybrid.pvd"));
   EXPECT_NE(read(out / "history.csv").find("tie_violation"), std::string::npos);
 
-  // Too many subcycles for the FE's stable step, a fixed step, and loads are refused.
+  // Too many subcycles for the FE's stable step, a fixed step, and region forces are refused.
   for (const auto &[set, parameter] : std::vector<std::pair<std::string, std::string>>{
          {"Coupling/subcycles = 20", "Coupling/subcycles"},
          {"Analysis/time step = 1e-8", "Analysis/time step"},
-         {"Loads/pressure = x+ : 1e6", "Loads/pressure"}})
+         {"Loads/forces = x- : 1, 0, 0", "Loads/forces"}})
     {
       const fs::path bad = fresh_folder("bar_bad");
       const auto b = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") + " --set \"" + set + "\" --out " +
@@ -134,4 +134,22 @@ TEST(CouplingScene, PatchOnAClampedEdgeKeepsTheLoadBalance)
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
   EXPECT_NEAR(summary["results"]["reaction_forces"]["total"][2].get<double>(), 14400.0, 1e-8 * 14400);
+}
+
+TEST(CouplingScene, DynamicBarUnderSuddenPressureKeepsTheEnergyBalance)
+{
+  // A step pressure on the FE end x- instead of the initial velocity: kinetic + strain energy
+  // must equal the work of the load.
+  const fs::path out = fresh_folder("bar_pressure");
+  const auto r = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") +
+                             " --set \"Initial conditions/velocity = \" --set \"Loads/pressure = x- : 1e6\" --out " +
+                             out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const double error = summary["dynamic"]["max_relative_energy_error"].get<double>();
+  const double work = summary["results"]["external_work"].get<double>();
+  std::printf("hybrid bar under a step pressure (m = 5): work of the load %.4e J, max energy balance error %.3f%%\n",
+              work, 100 * error);
+  EXPECT_GT(work, 0.0);
+  EXPECT_LT(error, 0.01);
 }
