@@ -1,0 +1,439 @@
+#include "apps/commands/HybridRunner.h"
+
+#include "apps/scene/CouplingSection.h"
+#include "apps/scene/DsemSection.h"
+#include "apps/scene/FemSection.h"
+#include "apps/scene/Scene.h"
+#include "coupling/HybridDynamics.h"
+#include "coupling/HybridOutput.h"
+#include "coupling/HybridProblem.h"
+#include "coupling/HybridStaticSolver.h"
+#include "dsem/base/InputError.h"
+#include "dsem/io/CsvWriter.h"
+#include "dsem/io/ProgressLine.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace dsemfem
+{
+  using Clock = std::chrono::steady_clock;
+
+  namespace
+  {
+    double seconds_since(Clock::time_point start)
+    {
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+
+    bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
+    {
+      if (k == n)
+        return true;
+      return (k * outputs) / n != ((k - 1) * outputs) / n;
+    }
+
+    std::string format(double v)
+    {
+      std::ostringstream s;
+      s.precision(6);
+      s << v;
+      return s.str();
+    }
+  } // namespace
+
+  std::unique_ptr<SceneRunner> HybridRunner::make(const Scene &scene)
+  {
+    const auto start = Clock::now();
+    try
+      {
+        const dsem::Model &model = scene.model();
+        const bool dynamic = model.analysis.type == dsem::Analysis::Type::dynamic;
+        if (dynamic)
+          {
+            // The explicit hybrid takes pressures and body force (weighted on both sides), fixed supports.
+            if (!model.loads.forces.empty())
+              throw dsem::InputError("Loads/forces", model.loads.forces.front().region.text,
+                                     "none in dynamic hybrid scenes (pressures and body force only)");
+            if (model.material.plasticity != dsem::PlasticityModel::none)
+              throw dsem::InputError("Material/plasticity", "j2", "none in dynamic hybrid scenes");
+            for (const auto &c : model.constraints)
+              if (c.type != dsem::Constraint::Type::fixed)
+                throw dsem::InputError("Boundary conditions/constraints", c.region.text,
+                                       "fixed supports only in dynamic hybrid scenes");
+          }
+        const fem::FemSettings fem_settings = FemSection::parse(scene.prm(), scene.file_name());
+        const dsem::DsemSettings dsem_settings = DsemSection::parse(scene.prm());
+        const coupling::CouplingSettings settings = CouplingSection::parse(scene.prm());
+        std::unique_ptr<HybridRunner> runner(new HybridRunner());
+        runner->problem_ =
+          std::make_unique<coupling::HybridProblem>(model, fem_settings, dsem_settings, settings, MPI_COMM_WORLD);
+        if (dynamic)
+          {
+            runner->dynamics_ = std::make_unique<coupling::HybridDynamics>(
+              *runner->problem_, settings.linearised_lattice, settings.subcycles, model.analysis.time_step_safety);
+            if (model.analysis.time_step > 0)
+              throw dsem::InputError("Analysis/time step", format(model.analysis.time_step),
+                                     "0 in hybrid scenes (the FE step is Coupling/subcycles x the lattice's stable "
+                                     "step, " + format(runner->dynamics_->fem_time_step()) + " s here)");
+          }
+        else
+          runner->solver_ = std::make_unique<coupling::HybridStaticSolver>(
+            *runner->problem_, settings.linearised_lattice ? coupling::HybridStaticSolver::Lattice::linearised
+                                                           : coupling::HybridStaticSolver::Lattice::nonlinear);
+        runner->setup_seconds_ = seconds_since(start);
+        return runner;
+      }
+    catch (const dsem::InputError &e)
+      {
+        throw e.source().empty() ? e.with_source("scene '" + scene.file_name() + "'") : e;
+      }
+  }
+
+  HybridRunner::~HybridRunner() = default;
+
+  void HybridRunner::run(dsem::RunFolder &folder, nlohmann::json &summary)
+  {
+    if (dynamics_)
+      {
+        run_dynamic(folder, summary);
+        return;
+      }
+    coupling::HybridProblem &p = *problem_;
+    fem::SolidMechanicsProblem &fem = p.fem();
+    const dsem::Model &model = p.model();
+    const bool root = p.is_root();
+    const auto &lat = p.dsem().lattice();
+    const coupling::CouplingSettings &cs = p.settings();
+    if (root)
+      {
+        std::ostringstream s;
+        s << "hybrid: FEM Q" << fem.fe().degree << ", " << fem.triangulation().n_global_active_cells() << " cells, "
+          << fem.n_dofs() << " DoFs (" << solver_->n_inactive_fem_dofs() << " in the switched-off core); DSEM "
+          << lat.n()[0] << " x " << lat.n()[1] << " x " << lat.n()[2] << " spheres, L = " << format(lat.spacing())
+          << ", " << p.tied_spheres().size() << " tied to the FE; " << solver_->n_unknowns() << " coupled unknowns, "
+          << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " MPI rank(s); set-up "
+          << format(setup_seconds_) << " s";
+        folder.message(s.str());
+      }
+
+    // Probes: a point probe reads the hybrid field (the lattice in the core, the FE elsewhere);
+    // other regions the FE nodes' mean. Reactions: the FE supports.
+    std::vector<std::array<double, 3>> probe_points;
+    for (const auto &probe : model.output.probes)
+      if (probe.region.kind == dsem::Region::Kind::point)
+        probe_points.push_back(probe.region.lower);
+    auto probe_values = [&]() {
+      const auto at_points = p.displacement_at(probe_points);
+      std::vector<std::array<double, 3>> values;
+      std::size_t next = 0;
+      for (std::size_t i = 0; i < model.output.probes.size(); ++i)
+        if (model.output.probes[i].region.kind == dsem::Region::Kind::point)
+          values.push_back(at_points[next++]);
+        else
+          {
+            const auto u = fem.mean_displacement(fem.probes()[i]);
+            values.push_back({{u[0], u[1], u[2]}});
+          }
+      return values;
+    };
+    // Reactions: the FE supports plus the lattice's supported spheres in the region (where the
+    // lattice reaches a supported body face, its untied spheres carry part of the reaction).
+    std::vector<std::vector<std::size_t>> reaction_spheres;
+    for (const auto &r : model.output.reactions)
+      reaction_spheres.push_back(root ? p.spheres_in(r.region) : std::vector<std::size_t>{});
+    auto reactions = [&]() {
+      std::vector<std::array<double, 3>> values;
+      for (std::size_t i = 0; i < fem.reaction_regions().size(); ++i)
+        {
+          const auto f = fem.reaction_force(fem.reaction_regions()[i]);
+          const auto g = solver_->lattice_reaction(reaction_spheres[i]);
+          values.push_back({{f[0] + g[0], f[1] + g[1], f[2] + g[2]}});
+        }
+      return values;
+    };
+
+    std::unique_ptr<dsem::CsvWriter> history;
+    if (root)
+      {
+        std::vector<std::string> columns{"step", "time", "iterations", "relative_residual"};
+        for (const auto &probe : model.output.probes)
+          for (const char *c : {"ux", "uy", "uz"})
+            columns.push_back(probe.name + "_" + c);
+        for (const auto &r : model.output.reactions)
+          for (const char *c : {"fx", "fy", "fz"})
+            columns.push_back(r.name + "_" + c);
+        history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
+      }
+    // Sample lines of subsection FEM: the hybrid displacement along them (line_NAME.csv).
+    const fem::FemSettings &fem_settings = fem.settings();
+    std::vector<std::vector<std::array<double, 3>>> lines;
+    std::vector<std::unique_ptr<dsem::CsvWriter>> line_files;
+    for (const auto &line : fem_settings.sample_lines)
+      {
+        std::vector<std::array<double, 3>> points;
+        for (unsigned int i = 0; i < line.n_points; ++i)
+          {
+            const double s = double(i) / (line.n_points - 1);
+            points.push_back({{line.start[0] + s * (line.end[0] - line.start[0]),
+                               line.start[1] + s * (line.end[1] - line.start[1]),
+                               line.start[2] + s * (line.end[2] - line.start[2])}});
+          }
+        lines.push_back(points);
+        if (root)
+          line_files.push_back(std::make_unique<dsem::CsvWriter>(
+            folder.path("line_" + line.name + ".csv"),
+            std::vector<std::string>{"time", "s", "x", "y", "z", "ux", "uy", "uz", "dsem_weight"}));
+      }
+    coupling::HybridOutput output(p, folder.directory());
+    double output_seconds = 0;
+    auto record = [&](std::size_t step, double t, unsigned int iterations, double residual, bool fields) {
+      const auto start = Clock::now();
+      const auto probes = probe_values();
+      const auto forces = reactions();
+      if (root)
+        {
+          std::vector<double> row{double(step), t, double(iterations), residual};
+          for (const auto &u : probes)
+            row.insert(row.end(), u.begin(), u.end());
+          for (const auto &f : forces)
+            row.insert(row.end(), f.begin(), f.end());
+          history->add_row(row);
+        }
+      if (fields && model.output.write_fields)
+        output.write(t);
+      for (std::size_t l = 0; fields && l < lines.size(); ++l)
+        {
+          const auto u = p.displacement_at(lines[l]);
+          if (!root)
+            continue;
+          const auto &x = lines[l];
+          const double length = std::sqrt((x.back()[0] - x[0][0]) * (x.back()[0] - x[0][0]) +
+                                          (x.back()[1] - x[0][1]) * (x.back()[1] - x[0][1]) +
+                                          (x.back()[2] - x[0][2]) * (x.back()[2] - x[0][2]));
+          for (std::size_t i = 0; i < x.size(); ++i)
+            {
+              const auto zone = p.weights().zone(x[i]);
+              const double w = zone == coupling::OverlapWeights::Zone::fem ? 0.0 : p.weights().dsem_weight(x[i]);
+              line_files[l]->add_row({t, length * i / (x.size() - 1), x[i][0], x[i][1], x[i][2], u[i][0], u[i][1],
+                                      u[i][2], w});
+            }
+        }
+      output_seconds += seconds_since(start);
+    };
+
+    const std::size_t n = model.analysis.n_load_steps;
+    const auto start = Clock::now();
+    record(0, 0.0, 0, 0.0, true);
+    dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
+    unsigned int total_iterations = 0, max_iterations = 0;
+    double worst_residual = 0;
+    for (std::size_t k = 1; k <= n; ++k)
+      {
+        const double t = model.analysis.end_time * double(k) / n;
+        const coupling::HybridStaticSolver::Report report = solver_->solve(t);
+        total_iterations += report.iterations;
+        max_iterations = std::max(max_iterations, report.iterations);
+        worst_residual = std::max(worst_residual, report.residual);
+        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        if (history_step || field_step)
+          record(k, t, report.iterations, report.residual, field_step);
+        progress.update(k, t, std::to_string(report.iterations) + " it, residual " + format(report.residual));
+        if (root && n <= 50)
+          folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +
+                         std::to_string(report.iterations) + " iterations, relative residual " +
+                         format(report.residual));
+      }
+    progress.finish(n, model.analysis.end_time);
+    const double solve_seconds = seconds_since(start) - output_seconds;
+
+    nlohmann::json probes = nlohmann::json::object(), forces = nlohmann::json::object();
+    const auto probe_now = probe_values();
+    const auto reaction_now = reactions();
+    for (std::size_t i = 0; i < probe_now.size(); ++i)
+      probes[model.output.probes[i].name] = probe_now[i];
+    for (std::size_t i = 0; i < reaction_now.size(); ++i)
+      forces[model.output.reactions[i].name] = reaction_now[i];
+    const auto &settings = p.settings();
+    summary["method"] = "hybrid";
+    summary["hybrid"] = {{"fem_degree", fem.fe().degree},
+                         {"fem_cells", fem.triangulation().n_global_active_cells()},
+                         {"fem_dofs", fem.n_dofs()},
+                         {"fem_dofs_switched_off", solver_->n_inactive_fem_dofs()},
+                         {"spheres", p.dsem().n_spheres()},
+                         {"tied_spheres", p.tied_spheres().size()},
+                         {"lattice_spacing", lat.spacing()},
+                         {"coupled_unknowns", solver_->n_unknowns()},
+                         {"dsem_region", cs.dsem_region_text},
+                         {"overlap_width", cs.overlap_width},
+                         {"weight_profile", cs.profile == coupling::CouplingSettings::Profile::smooth ? "smooth" : "linear"},
+                         {"weight_floor", cs.weight_floor},
+                         {"lattice_kinematics", settings.linearised_lattice ? "linearised" : "nonlinear"},
+                         {"mpi_ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                         {"setup_s", setup_seconds_},
+                         {"output_s", output_seconds}};
+    summary["static"] = {{"load_steps", n},
+                         {"iterations", total_iterations},
+                         {"max_iterations_per_step", max_iterations},
+                         {"max_relative_residual", worst_residual},
+                         {"solve_s", solve_seconds}};
+    summary["results"] = {{"time", fem.time()}, {"probes_displacement", probes}, {"reaction_forces", forces}};
+    nlohmann::json line_names = nlohmann::json::array();
+    for (const auto &line : fem_settings.sample_lines)
+      line_names.push_back("line_" + line.name + ".csv");
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+                          {"history", "history.csv"},
+                          {"lines", line_names}};
+  }
+
+  void HybridRunner::run_dynamic(dsem::RunFolder &folder, nlohmann::json &summary)
+  {
+    coupling::HybridProblem &p = *problem_;
+    coupling::HybridDynamics &d = *dynamics_;
+    fem::SolidMechanicsProblem &fem = p.fem();
+    const dsem::Model &model = p.model();
+    const bool root = p.is_root();
+    const auto &lat = p.dsem().lattice();
+    const double dt = d.fem_time_step();
+    const auto n = static_cast<std::size_t>(std::ceil(model.analysis.end_time / dt - 1e-9));
+    if (root)
+      {
+        std::ostringstream s;
+        s << "hybrid explicit: FEM Q" << fem.fe().degree << ", " << fem.n_dofs() << " DoFs; DSEM " << lat.n_spheres()
+          << " spheres (" << p.tied_spheres().size() << " tied); FE step " << format(dt) << " s (FE limit "
+          << format(d.fem_stable_step()) << " s), " << d.subcycles() << " lattice steps of "
+          << format(d.dsem_time_step()) << " s each (lattice limit " << format(d.dsem_stable_step()) << " s); "
+          << n << " FE steps; set-up " << format(setup_seconds_) << " s";
+        folder.message(s.str());
+      }
+
+    // Initial velocities of the scene (later entries win) on FE nodes and spheres.
+    auto inside = [&](const dsem::Region &r, const std::array<double, 3> &x) {
+      const double tol = 1e-9 * lat.spacing();
+      switch (r.kind)
+        {
+        case dsem::Region::Kind::all:
+          return true;
+        case dsem::Region::Kind::box:
+          return r.box_contains(x, tol);
+        case dsem::Region::Kind::face:
+          return std::abs(x[r.axis] - (r.side ? model.geometry.upper()[r.axis] : model.geometry.origin[r.axis])) < tol;
+        case dsem::Region::Kind::point:
+          return false;
+        }
+      return false;
+    };
+    const auto &points = d.fem_points();
+    const std::vector<unsigned int> components = p.fem_dof_components();
+    std::vector<double> u0(points.size(), 0.0), v0(points.size(), 0.0);
+    const std::size_t n_s = p.dsem().n_spheres();
+    dsem::VectorField ud(n_s), vd(n_s);
+    if (root)
+      for (const auto &iv : model.initial_velocities)
+        {
+          for (std::size_t i = 0; i < points.size(); ++i)
+            if (inside(iv.region, points[i]))
+              v0[i] = iv.value[components[i]];
+          for (std::size_t s = 0; s < n_s; ++s)
+            if (inside(iv.region, lat.reference_position(s)))
+              vd.set(s, iv.value);
+        }
+    if (root)
+      d.set_initial_state(u0, v0, ud, vd);
+
+    std::vector<std::array<double, 3>> probe_points;
+    for (const auto &probe : model.output.probes)
+      probe_points.push_back(probe.region.kind == dsem::Region::Kind::point ? probe.region.lower
+                                                                            : std::array<double, 3>{{0, 0, 0}});
+    std::unique_ptr<dsem::CsvWriter> history;
+    if (root)
+      {
+        std::vector<std::string> columns{"step", "time", "kinetic_fem", "strain_fem", "kinetic_dsem", "strain_dsem",
+                                         "total_energy", "external_work", "energy_error", "tie_violation"};
+        for (const auto &probe : model.output.probes)
+          for (const char *c : {"ux", "uy", "uz"})
+            columns.push_back(probe.name + "_" + c);
+        history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
+      }
+    coupling::HybridOutput output(p, folder.directory());
+    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0, scale = 0;
+    const auto start = Clock::now();
+    dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
+    for (std::size_t k = 1; k <= n; ++k)
+      {
+        d.advance();
+        double e[6] = {d.energies().kinetic_fem, d.energies().strain_fem, d.energies().kinetic_dsem,
+                       d.energies().strain_dsem, 0, root ? d.constraint_violation() : 0.0};
+        e[4] = e[0] + e[1] + e[2] + e[3];
+        if (E0 < 0)
+          E0 = e[4];
+        // Balance relative to the largest energy scale so far (initial energy or work put in); the
+        // summary reports max |balance| over the run / the largest scale of the run.
+        scale = std::max({scale, std::abs(E0), std::abs(d.energies().external_work), e[4]});
+        const double balance = d.energies().balance(E0);
+        const double error = scale > 0 ? balance / scale : 0.0;
+        worst_energy = std::max(worst_energy, std::abs(balance));
+        worst_tie = std::max(worst_tie, e[5]);
+        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        if (history_step || field_step)
+          {
+            const auto t_out = Clock::now();
+            d.sync_fem_solution();
+            // Probes: non-point regions are not evaluated in dynamic hybrid runs (NaN).
+            std::vector<std::array<double, 3>> values = p.displacement_at(probe_points);
+            if (root && history_step)
+              {
+                std::vector<double> row{double(k), d.energy_time(), e[0], e[1], e[2], e[3], e[4],
+                                        d.energies().external_work, error, e[5]};
+                for (std::size_t i = 0; i < values.size(); ++i)
+                  {
+                    const bool point = model.output.probes[i].region.kind == dsem::Region::Kind::point;
+                    for (int c = 0; c < 3; ++c)
+                      row.push_back(point ? values[i][c] : std::numeric_limits<double>::quiet_NaN());
+                  }
+                history->add_row(row);
+              }
+            if (field_step && model.output.write_fields)
+              output.write(d.time());
+            output_seconds += seconds_since(t_out);
+          }
+        progress.update(k, d.time(), "energy error " + format(error));
+      }
+    progress.finish(n, d.time());
+    summary["method"] = "hybrid";
+    summary["hybrid"] = {{"fem_degree", fem.fe().degree},
+                         {"fem_dofs", fem.n_dofs()},
+                         {"spheres", n_s},
+                         {"tied_spheres", p.tied_spheres().size()},
+                         {"lattice_spacing", lat.spacing()},
+                         {"dsem_region", p.settings().dsem_region_text},
+                         {"overlap_width", p.settings().overlap_width},
+                         {"weight_floor", p.settings().weight_floor},
+                         {"lattice_kinematics", p.settings().linearised_lattice ? "linearised" : "nonlinear"},
+                         {"mpi_ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                         {"setup_s", setup_seconds_},
+                         {"output_s", output_seconds}};
+    summary["dynamic"] = {{"fem_time_step_s", dt},
+                          {"dsem_time_step_s", d.dsem_time_step()},
+                          {"subcycles", d.subcycles()},
+                          {"fem_stability_limit_s", d.fem_stable_step()},
+                          {"dsem_stability_limit_s", d.dsem_stable_step()},
+                          {"fem_steps", n},
+                          {"max_relative_energy_error", scale > 0 ? worst_energy / scale : 0.0},
+                          {"max_tie_violation_m", worst_tie},
+                          {"solve_s", seconds_since(start) - output_seconds}};
+    summary["results"] = {{"time", d.time()},
+                          {"initial_energy", E0},
+                          {"final_energy", d.energies().total()},
+                          {"external_work", d.energies().external_work}};
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+                          {"history", "history.csv"}};
+  }
+} // namespace dsemfem
