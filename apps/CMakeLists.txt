@@ -16,6 +16,7 @@ add_library(dsemfem_app
   bench/HybridBenchmark.cpp
   report/DsemPlateSolver.cpp
   report/FemPlateSolver.cpp
+  report/HybridPlateSolver.cpp
   report/PlateBendingBenchmark.cpp
   report/PlateBendingReport.cpp
   report/PlateComparison.cpp

@@ -37,6 +37,8 @@ def fmt(v, digits=3):
 def run_label(run):
     if run["method"] == "fem":
         return run["description"]
+    if run["method"] == "hybrid":
+        return f"hybrid ({run['layers']}-layer patch + FEM {run['mesh']})"
     return f"{run['variant']} ({run['layers']} layers)"
 
 
@@ -94,13 +96,15 @@ def plot_error_vs_time(out, runs, loads):
                     ax.annotate(r["mesh"], (r["time_s"], y), fontsize=7)
             series = {}
             for r in runs:
-                l = load_entry(r, load) if r["method"] == "dsem" else None
+                l = load_entry(r, load) if r["method"] in ("dsem", "hybrid") else None
                 if l and metric(l) is not None:
                     series.setdefault(r["variant"], []).append((r, metric(l)))
             for name, rs in series.items():
                 rs.sort(key=lambda x: x[0]["layers"])
-                ax.plot([r["time_s"] for r, _ in rs], [100 * max(v, 1e-4) for _, v in rs], "o-" if len(rs) > 1 else "o",
-                        label="DSEM " + name)
+                hybrid = rs[0][0]["method"] == "hybrid"
+                ax.plot([r["time_s"] for r, _ in rs], [100 * max(v, 1e-4) for _, v in rs],
+                        "D" if hybrid else ("o-" if len(rs) > 1 else "o"), ms=8 if hybrid else 6,
+                        label="hybrid: DSEM patch + FEM" if hybrid else "DSEM " + name)
                 if len(rs) > 1:
                     for r, v in rs:
                         ax.annotate(f"{r['layers']} layers", (r["time_s"], 100 * max(v, 1e-4)), fontsize=7)
@@ -202,6 +206,9 @@ def main(out):
     shown += [i for i in dsem if runs[i]["variant"] == "calibrated" and runs[i]["layers"] != first_layers]
     plastic_shown = [i for i in dsem if runs[i]["completed"] and runs[i]["layers"] == first_layers
                      and runs[i]["variant"] in ("uniform-filled", "calibrated", "calibrated-spring")]
+    hybrid = [i for i, r in enumerate(runs) if r["method"] == "hybrid" and r["completed"]]
+    shown += hybrid
+    plastic_shown += hybrid
 
     figures = {}
     for load in report["loads_mpa"]:

@@ -65,7 +65,10 @@ namespace dsemfem
       "list", "list the DSEM variants")("out,o", po::value<std::string>()->default_value("runs/plate_bending"),
                                         "report folder")("force,f", "overwrite a completed report folder")(
       "no-plots", "skip the plotting script (report.json and the CSV files are still written)")(
-      "fem-whole-plate", "solve the FEM on the whole plate instead of a quarter with symmetry conditions");
+      "fem-whole-plate", "solve the FEM on the whole plate instead of a quarter with symmetry conditions")(
+      "hybrid", po::value<std::string>(),
+      "on or off: also run the hybrid model, a 5-layer DSEM patch over the central 40% of each side "
+      "inside a 20x20x2 FEM (default: on except at --size small)");
     po::options_description hidden;
     hidden.add_options()("report", po::value<std::string>(), "report name");
     po::options_description all;
@@ -130,6 +133,13 @@ namespace dsemfem
     o.force = vm.count("force") > 0;
     o.plots = vm.count("no-plots") == 0;
     o.fem_quarter = vm.count("fem-whole-plate") == 0;
+    if (vm.count("hybrid"))
+      {
+        const std::string h = vm["hybrid"].as<std::string>();
+        if (h != "on" && h != "off")
+          throw dsem::InputError("--hybrid", h, "on or off");
+        o.hybrid = h == "on" ? 1 : 0;
+      }
 
     PlateBendingReport report(o);
     report.run();

@@ -2,6 +2,7 @@
 
 #include "apps/report/DsemPlateSolver.h"
 #include "apps/report/FemPlateSolver.h"
+#include "apps/report/HybridPlateSolver.h"
 #include "apps/report/PlateBendingBenchmark.h"
 #include "apps/report/PlateComparison.h"
 #include "apps/scene/DsemSection.h"
@@ -29,6 +30,11 @@ namespace dsemfem
   {
     constexpr unsigned int fem_line_points = 121; // per line of the FEM's own profiles
     constexpr double convergence_target = 1e-3;   // FEM reference: refined until changes < 0.1%
+    // The hybrid model: patch over the central 40% of each side (16% of the area), FE cells of
+    // a/20, the lattice of 5 layers (L = t/4, so 4 spacings per FE cell at a/t = 20).
+    constexpr double hybrid_patch_fraction = 0.4;
+    constexpr unsigned int hybrid_fem_cells = 20;
+    constexpr unsigned int hybrid_layers = 5;
 
     std::string text(double v)
     {
@@ -124,7 +130,7 @@ namespace dsemfem
       nlohmann::json j{{"method", r.method},
                        {"variant", r.variant},
                        {"description", r.description},
-                       {"layers", r.method == "dsem" ? nlohmann::json(r.layers) : nlohmann::json()},
+                       {"layers", r.method != "fem" ? nlohmann::json(r.layers) : nlohmann::json()},
                        {"mesh", r.mesh.empty() ? nlohmann::json() : nlohmann::json(r.mesh)},
                        {"unknowns", r.unknowns},
                        {"time_s", r.time_s},
@@ -248,6 +254,8 @@ namespace dsemfem
       if (std::find(names.begin(), names.end(), name) != names.end() &&
           (size == Size::full || std::string(name) == "calibrated" || !options_.variants.empty()))
         refinement_variants_.push_back(name);
+
+    hybrid_ = options_.hybrid < 0 ? size != Size::small : options_.hybrid > 0;
 
     // Every configuration is read and parsed now, so that bad input stops before any output.
     auto base = read_scene(options_.scene_file, options_.overrides, {});
@@ -467,6 +475,66 @@ namespace dsemfem
         dsem_runs.push_back(std::move(r));
       }
 
+    // ---- hybrid: DSEM patch inside the FEM -------------------------------------------------------
+    if (hybrid_)
+      {
+        RunRecord r;
+        r.method = "hybrid";
+        r.variant = "hybrid";
+        r.description = "FEM " + std::to_string(hybrid_fem_cells) + "x" + std::to_string(hybrid_fem_cells) +
+                        "x2 Q2 with a calibrated DSEM patch over the central " +
+                        std::to_string(int(100 * hybrid_patch_fraction)) + "% of each side";
+        r.layers = hybrid_layers;
+        r.mesh = std::to_string(hybrid_fem_cells) + "x" + std::to_string(hybrid_fem_cells) + "x2";
+        const auto start = Clock::now();
+        std::unique_ptr<HybridPlateSolver> solver;
+        try
+          {
+            auto scene = read_scene(options_.scene_file, options_.overrides,
+                                    HybridPlateSolver::overrides(benchmark, hybrid_patch_fraction, hybrid_fem_cells,
+                                                                 hybrid_layers));
+            solver = std::make_unique<HybridPlateSolver>(*scene, benchmark);
+            r.unknowns = solver->n_unknowns();
+            r.details = {{"spheres", solver->n_spheres()}, {"fem_dofs", solver->n_fem_dofs()}};
+            folder.message("hybrid: " + r.description + ", " + std::to_string(solver->n_spheres()) + " spheres, " +
+                           std::to_string(solver->n_unknowns()) + " unknowns");
+            solver->solve(folder, fem_line_points);
+          }
+        catch (const dsem::RunFailure &e)
+          {
+            r.completed = false;
+            r.failure = e.what();
+            folder.message("hybrid failed: " + r.failure);
+          }
+        catch (const dsem::InputError &e)
+          {
+            r.completed = false;
+            r.failure = e.what();
+            folder.message("hybrid refused: " + r.failure);
+          }
+        r.time_s = solver ? solver->setup_seconds() + solver->solve_seconds()
+                          : std::chrono::duration<double>(Clock::now() - start).count();
+        if (solver)
+          {
+            r.measurements = solver->measurements();
+            r.details["newton_iterations"] = solver->newton_iterations();
+          }
+        for (std::size_t k = 0; k < r.measurements.size(); ++k)
+          {
+            std::array<std::vector<PlateMeasurement::Point>, 2> at;
+            for (unsigned int l = 0; l < 2; ++l)
+              at[l] = reference->displacements(k, r.measurements[k].line_points[l]);
+            r.reference_at_points.push_back(at);
+            r.comparisons.emplace_back(benchmark, r.measurements[k], at, reference_run.measurements[k]);
+            const auto &c = r.comparisons.back();
+            folder.message("  p = " + text(r.measurements[k].pressure / 1e6) + " MPa: err ux " +
+                           text(100 * c.displacement[0]) + " %, uy " + text(100 * c.displacement[1]) + " %, uz " +
+                           text(100 * c.displacement[2]) + " %, force " + text(100 * c.force) + " %, plastic overlap " +
+                           text(c.plastic_overlap));
+          }
+        dsem_runs.push_back(std::move(r));
+      }
+
     // ---- files ------------------------------------------------------------------------------------
     std::vector<const RunRecord *> all;
     for (const auto &r : fem_runs)
@@ -528,7 +596,7 @@ namespace dsemfem
     for (std::size_t i = fem_runs.size(); i < all.size(); ++i)
       {
         const auto &j = runs[i];
-        if (!all[i]->completed || all[i]->layers != options_.layers.front())
+        if (all[i]->method != "dsem" || !all[i]->completed || all[i]->layers != options_.layers.front())
           continue;
         double e = 0;
         for (const char *key : {"err_ux", "err_uy", "err_uz", "err_force"})

@@ -56,6 +56,9 @@ namespace dsemfem
       // Solve the FEM on a quarter with symmetry conditions when the plate is clamped on its four
       // lateral faces (the same solution at a quarter of the cost).
       bool fem_quarter = true;
+      // Also the hybrid model (a DSEM patch over the central 40% of each side, 5 layers, inside
+      // the FEM); default: on except at the small size.
+      int hybrid = -1; // -1: by size, 0: off, 1: on
     };
 
     // The variants the report knows, in report order.
@@ -82,5 +85,6 @@ namespace dsemfem
     std::vector<unsigned int> refinement_layers_;
     std::vector<std::string> refinement_variants_;
     bool fem_quarter_ = false; // quarter model in use
+    bool hybrid_ = false;
   };
 } // namespace dsemfem
