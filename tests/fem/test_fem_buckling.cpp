@@ -583,8 +583,12 @@ TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetAgainstFem)
     double t_guess; // grip pull near the onset [m]
   };
   // FEM: lambda x 1e-4 m of pull; the uniform rule is expected ~2x stiffer in bending.
+  // Measured: c = 20 mm calibrated 1031.5 MPa = 1.087 x FEM (938 s); c = 40 mm uniform
+  // 506.5 MPa = 2.32 x FEM (364 s); c = 40 mm calibrated 224.47 MPa = 1.0295 x FEM (with first
+  // 0.5, step 0.1, 10 bisections: t = 3.598e-4, 711 s).
   const std::vector<Case> cases{{0.02, dsem::BoundaryRule::calibrated, "calibrated", 949.232e6, 1.55e-3},
-                                {0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4}};
+                                {0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4},
+                                {0.04, dsem::BoundaryRule::calibrated, "calibrated", 218.046e6, 3.6e-4}};
   for (const Case &c : cases)
     {
       const dsem::Model m = cracked_quarter(c.crack, [](double t) { return t; });
