@@ -386,8 +386,8 @@ namespace dsemfem
         reference = std::move(solver);
       }
     const RunRecord &reference_run = fem_runs.back();
-    // The coarser meshes against the reference (the FEM's own error-versus-time curve).
-    for (RunRecord &r : fem_runs)
+    // A run's measurements against the reference, the FEM resampled at the run's own points.
+    auto compare = [&](RunRecord &r, bool log) {
       for (std::size_t k = 0; k < r.measurements.size(); ++k)
         {
           std::array<std::vector<PlateMeasurement::Point>, 2> at;
@@ -395,7 +395,17 @@ namespace dsemfem
             at[l] = reference->displacements(k, r.measurements[k].line_points[l]);
           r.reference_at_points.push_back(at);
           r.comparisons.emplace_back(benchmark, r.measurements[k], at, reference_run.measurements[k]);
+          const auto &c = r.comparisons.back();
+          if (log)
+            folder.message("  p = " + text(r.measurements[k].pressure / 1e6) + " MPa: err ux " +
+                           text(100 * c.displacement[0]) + " %, uy " + text(100 * c.displacement[1]) + " %, uz " +
+                           text(100 * c.displacement[2]) + " %, force " + text(100 * c.force) +
+                           " %, plastic overlap " + text(c.plastic_overlap));
         }
+    };
+    // The coarser meshes against the reference (the FEM's own error-versus-time curve).
+    for (RunRecord &r : fem_runs)
+      compare(r, false);
 
     // ---- DSEM variants, then layer refinement ---------------------------------------------------
     struct Job
@@ -459,19 +469,7 @@ namespace dsemfem
             r.measurements = solver->measurements();
             r.details["newton_iterations"] = solver->newton_iterations();
           }
-        for (std::size_t k = 0; k < r.measurements.size(); ++k)
-          {
-            std::array<std::vector<PlateMeasurement::Point>, 2> at;
-            for (unsigned int l = 0; l < 2; ++l)
-              at[l] = reference->displacements(k, r.measurements[k].line_points[l]);
-            r.reference_at_points.push_back(at);
-            r.comparisons.emplace_back(benchmark, r.measurements[k], at, reference_run.measurements[k]);
-            const auto &c = r.comparisons.back();
-            folder.message("  p = " + text(r.measurements[k].pressure / 1e6) + " MPa: err ux " +
-                           text(100 * c.displacement[0]) + " %, uy " + text(100 * c.displacement[1]) + " %, uz " +
-                           text(100 * c.displacement[2]) + " %, force " + text(100 * c.force) + " %, plastic overlap " +
-                           text(c.plastic_overlap));
-          }
+        compare(r, true);
         dsem_runs.push_back(std::move(r));
       }
 
@@ -519,19 +517,7 @@ namespace dsemfem
             r.measurements = solver->measurements();
             r.details["newton_iterations"] = solver->newton_iterations();
           }
-        for (std::size_t k = 0; k < r.measurements.size(); ++k)
-          {
-            std::array<std::vector<PlateMeasurement::Point>, 2> at;
-            for (unsigned int l = 0; l < 2; ++l)
-              at[l] = reference->displacements(k, r.measurements[k].line_points[l]);
-            r.reference_at_points.push_back(at);
-            r.comparisons.emplace_back(benchmark, r.measurements[k], at, reference_run.measurements[k]);
-            const auto &c = r.comparisons.back();
-            folder.message("  p = " + text(r.measurements[k].pressure / 1e6) + " MPa: err ux " +
-                           text(100 * c.displacement[0]) + " %, uy " + text(100 * c.displacement[1]) + " %, uz " +
-                           text(100 * c.displacement[2]) + " %, force " + text(100 * c.force) + " %, plastic overlap " +
-                           text(c.plastic_overlap));
-          }
+        compare(r, true);
         dsem_runs.push_back(std::move(r));
       }
 
