@@ -1,4 +1,5 @@
 #include "coupling/HybridProblem.h"
+#include "dsem/base/NumberText.h"
 
 #include "dsem/base/InputError.h"
 
@@ -22,13 +23,7 @@ namespace coupling
   {
     constexpr unsigned int dim = 3;
 
-    std::string text(double v)
-    {
-      std::ostringstream s;
-      s.precision(10);
-      s << v;
-      return s.str();
-    }
+    std::string text(double v) { return dsem::number_text(v, 10); }
 
     // Concatenation of every rank's `local` on rank 0 (rank order); empty elsewhere.
     std::vector<double> gather_on_root(const std::vector<double> &local, MPI_Comm comm)

@@ -1,4 +1,5 @@
 #include "coupling/OverlapWeights.h"
+#include "dsem/base/NumberText.h"
 
 #include "dsem/base/InputError.h"
 
@@ -11,13 +12,7 @@ namespace coupling
 {
   namespace
   {
-    std::string text(double v)
-    {
-      std::ostringstream s;
-      s.precision(10);
-      s << v;
-      return s.str();
-    }
+    std::string text(double v) { return dsem::number_text(v, 10); }
 
     std::string triple(const std::array<double, 3> &v)
     {

@@ -1,4 +1,5 @@
 #include "apps/commands/FemRunner.h"
+#include "dsem/base/NumberText.h"
 
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
@@ -57,13 +58,7 @@ namespace dsemfem
       return points;
     }
 
-    std::string format(double v)
-    {
-      std::ostringstream s;
-      s.precision(6);
-      s << v;
-      return s.str();
-    }
+    std::string format(double v) { return dsem::number_text(v, 6); }
   } // namespace
 
   void FemRunner::limit_blas_threads()

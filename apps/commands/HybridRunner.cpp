@@ -1,4 +1,5 @@
 #include "apps/commands/HybridRunner.h"
+#include "dsem/base/NumberText.h"
 
 #include "apps/scene/CouplingSection.h"
 #include "apps/scene/DsemSection.h"
@@ -38,13 +39,7 @@ namespace dsemfem
       return (k * outputs) / n != ((k - 1) * outputs) / n;
     }
 
-    std::string format(double v)
-    {
-      std::ostringstream s;
-      s.precision(6);
-      s << v;
-      return s.str();
-    }
+    std::string format(double v) { return dsem::number_text(v, 6); }
   } // namespace
 
   std::unique_ptr<SceneRunner> HybridRunner::make(const Scene &scene)

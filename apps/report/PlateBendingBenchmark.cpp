@@ -1,4 +1,5 @@
 #include "apps/report/PlateBendingBenchmark.h"
+#include "dsem/base/NumberText.h"
 
 #include "dsem/base/InputError.h"
 
@@ -10,13 +11,7 @@ namespace dsemfem
 {
   namespace
   {
-    std::string text(double v)
-    {
-      std::ostringstream s;
-      s.precision(6);
-      s << v;
-      return s.str();
-    }
+    std::string text(double v) { return dsem::number_text(v, 6); }
   } // namespace
 
   PlateBendingBenchmark::PlateBendingBenchmark(const dsem::Model &model, const std::vector<double> &pressures)

@@ -1,4 +1,5 @@
 #include "dsem/system/DsemSystem.h"
+#include "dsem/base/NumberText.h"
 
 #include "dsem/base/InputError.h"
 #include "dsem/bonds/TangentStiffness.h"
@@ -16,13 +17,7 @@ namespace dsem
 {
   namespace
   {
-    std::string text(double v)
-    {
-      std::ostringstream s;
-      s.precision(10);
-      s << v;
-      return s.str();
-    }
+    std::string text(double v) { return dsem::number_text(v, 10); }
   } // namespace
 
   DsemSystem::DsemSystem(const Model &model, const DsemSettings &settings, const CubicLattice::BondPredicate &bond_filter)
