@@ -3,14 +3,12 @@
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/io/LatticeProbe.h"
-#include "dsem/io/ProgressLine.h"
 #include "dsem/io/XdmfPointWriter.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 namespace dsemfem
 {
@@ -95,28 +93,9 @@ namespace dsemfem
             positions.push_back(x);
       }
 
-    const std::size_t n = benchmark_.n_load_steps();
-    dsem::ProgressLine progress("dsem " + name, benchmark_.step_time(n));
-    const auto start = Clock::now();
-    double measuring = 0;
-    for (std::size_t k = 1; k <= n; ++k)
-      {
-        const double t = benchmark_.step_time(k);
-        dsem::StaticNewtonSolver::Report report;
-        try
-          {
-            report = solver.solve(t, u);
-          }
-        catch (...)
-          {
-            solve_seconds_ = seconds_since(start) - measuring;
-            throw;
-          }
-        newton_iterations_ += report.iterations;
-        progress.update(k, t, "Newton " + std::to_string(report.iterations) + " it");
-        if (benchmark_.compare_index(k) < 0)
-          continue;
-        const auto measure_start = Clock::now();
+    benchmark_.run_load_steps(
+      folder, "DSEM " + name, [&](double t) { return solver.solve(t, u).iterations; },
+      [&](double t) -> const PlateMeasurement & {
         PlateMeasurement m;
         m.pressure = benchmark_.pressure_at(t);
         for (unsigned int l = 0; l < 2; ++l)
@@ -127,15 +106,7 @@ namespace dsemfem
         for (const double x : cuts)
           m.section_shear += probe.section_force(u, solver.state(), 0, x, 1).total[2] / double(cuts.size());
         m.reaction_z = solver.reaction(t, u, supported)[2];
-        const std::vector<double> columns = probe.plastic_columns(solver.state(), 2);
-        for (std::size_t c = 0; c < columns.size(); ++c)
-          {
-            m.max_plastic_strain = std::max(m.max_plastic_strain, columns[c]);
-            if (columns[c] > 0)
-              m.plastic_columns.push_back({lattice.first_centre()[0] + double(c % lattice.n()[0]) * L,
-                                           lattice.first_centre()[1] + double(c / lattice.n()[0]) * L, L, L,
-                                           columns[c]});
-          }
+        m.add_lattice_columns(probe.plastic_columns(solver.state(), 2), lattice.first_centre(), lattice.n()[0], L);
         measurements_.push_back(std::move(m));
         if (fields)
           {
@@ -147,14 +118,8 @@ namespace dsemfem
                                 solver.state().equivalent_plastic_strain.data());
             fields->end_step();
           }
-        measuring += seconds_since(measure_start);
-        std::ostringstream text;
-        text.precision(4);
-        text << "DSEM " << name << ": p = " << measurements_.back().pressure / 1e6 << " MPa, Q(a/4) = " << measurements_.back().section_shear
-             << " N, max plastic strain " << measurements_.back().max_plastic_strain;
-        folder.message(text.str());
-      }
-    progress.finish(n, benchmark_.step_time(n));
-    solve_seconds_ = seconds_since(start) - measuring;
+        return measurements_.back();
+      },
+      solve_seconds_, newton_iterations_);
   }
 } // namespace dsemfem

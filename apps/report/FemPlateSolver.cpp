@@ -4,7 +4,6 @@
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
-#include "dsem/io/ProgressLine.h"
 #include "fem/FemPostProcessor.h"
 #include "fem/RegionSelection.h"
 #include "fem/SolidMechanicsProblem.h"
@@ -12,7 +11,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 namespace dsemfem
@@ -62,48 +60,20 @@ namespace dsemfem
   unsigned long FemPlateSolver::n_cells() const { return problem_->triangulation().n_global_active_cells(); }
 
   void FemPlateSolver::solve(dsem::RunFolder &folder, unsigned int n_line_points,
-                             const std::filesystem::path &fields_directory,
-               const std::string &fields_name)
+                             const std::filesystem::path &fields_directory, const std::string &fields_name)
   {
     fem::StaticSolver solver(*problem_);
-    const std::size_t n = benchmark_.n_load_steps();
-    dsem::ProgressLine progress("fem " + label(), benchmark_.step_time(n));
-    const auto start = Clock::now();
-    double measuring = 0;
-    for (std::size_t k = 1; k <= n; ++k)
-      {
-        const double t = benchmark_.step_time(k);
-        fem::StaticSolver::StepReport step;
-        try
-          {
-            step = solver.advance_to(t);
-          }
-        catch (...)
-          {
-            solve_seconds_ = seconds_since(start) - measuring;
-            throw;
-          }
-        newton_iterations_ += step.n_newton_iterations;
-        progress.update(k, t, "Newton " + std::to_string(step.n_newton_iterations) + " it");
-        const int i = benchmark_.compare_index(k);
-        if (i < 0)
-          continue;
-        const auto measure_start = Clock::now();
+    benchmark_.run_load_steps(
+      folder, "FEM " + label(), [&](double t) { return solver.advance_to(t).n_newton_iterations; },
+      [&](double t) -> const PlateMeasurement & {
         post_->update();
         measurements_.push_back(measure(benchmark_.pressure_at(t), n_line_points));
         saved_.push_back(std::make_unique<Saved>(Saved{problem_->solution()}));
         if (!fields_directory.empty())
           post_->write_fields(fields_directory, fields_name, t);
-        measuring += seconds_since(measure_start);
-        std::ostringstream s;
-        s.precision(4);
-        s << "FEM " << label() << ": p = " << benchmark_.pressure_at(t) / 1e6
-          << " MPa, Q(a/4) = " << measurements_.back().section_shear << " N, max plastic strain "
-          << measurements_.back().max_plastic_strain;
-        folder.message(s.str());
-      }
-    progress.finish(n, benchmark_.step_time(n));
-    solve_seconds_ = seconds_since(start) - measuring;
+        return measurements_.back();
+      },
+      solve_seconds_, newton_iterations_);
   }
 
   PlateMeasurement FemPlateSolver::measure(double pressure, unsigned int n_line_points)
@@ -130,28 +100,23 @@ namespace dsemfem
     const unsigned int f = (1u << settings_.n_global_refinements) * (quarter_ ? 2 : 1);
     const double dx = benchmark_.length_x() / (settings_.subdivisions[0] * f);
     const double dy = benchmark_.length_y() / (settings_.subdivisions[1] * f);
-    std::map<std::pair<long, long>, double> columns;
+    std::vector<std::array<double, 3>> cells;
     for (const auto &cell : post_->cell_plasticity())
+      cells.push_back({{cell.centre[0], cell.centre[1], cell.max_plastic_strain}});
+    m.add_cell_columns(cells, benchmark_.origin(), dx, dy);
+    if (quarter_)
       {
-        const long i = std::lround(std::floor((cell.centre[0] - benchmark_.origin()[0]) / dx));
-        const long j = std::lround(std::floor((cell.centre[1] - benchmark_.origin()[1]) / dy));
-        double &e = columns[{i, j}];
-        e = std::max(e, cell.max_plastic_strain);
-      }
-    for (const auto &[ij, e] : columns)
-      {
-        m.max_plastic_strain = std::max(m.max_plastic_strain, e);
-        if (!(e > 0))
-          continue;
-        const double x = (ij.first + 0.5) * dx, y = (ij.second + 0.5) * dy;
+        // The other three quadrants by symmetry.
         const auto &o = benchmark_.origin();
-        m.plastic_columns.push_back({o[0] + x, o[1] + y, dx, dy, e});
-        if (quarter_)
+        const double a = benchmark_.length_x(), b = benchmark_.length_y();
+        const std::size_t n = m.plastic_columns.size();
+        for (std::size_t i = 0; i < n; ++i)
           {
-            const double a = benchmark_.length_x(), b = benchmark_.length_y();
-            m.plastic_columns.push_back({o[0] + a - x, o[1] + y, dx, dy, e});
-            m.plastic_columns.push_back({o[0] + x, o[1] + b - y, dx, dy, e});
-            m.plastic_columns.push_back({o[0] + a - x, o[1] + b - y, dx, dy, e});
+            const PlateMeasurement::PlasticColumn c = m.plastic_columns[i];
+            const double x = c.x - o[0], y = c.y - o[1];
+            m.plastic_columns.push_back({o[0] + a - x, c.y, dx, dy, c.plastic_strain});
+            m.plastic_columns.push_back({c.x, o[1] + b - y, dx, dy, c.plastic_strain});
+            m.plastic_columns.push_back({o[0] + a - x, o[1] + b - y, dx, dy, c.plastic_strain});
           }
       }
     return m;

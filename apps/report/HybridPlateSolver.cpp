@@ -8,13 +8,11 @@
 #include "coupling/HybridStaticSolver.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/LatticeProbe.h"
-#include "dsem/io/ProgressLine.h"
 #include "fem/FemPostProcessor.h"
 #include "fem/RegionSelection.h"
 
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 namespace dsemfem
@@ -83,39 +81,13 @@ namespace dsemfem
 
   void HybridPlateSolver::solve(dsem::RunFolder &folder, unsigned int n_line_points)
   {
-    const std::size_t n = benchmark_.n_load_steps();
-    dsem::ProgressLine progress("hybrid", benchmark_.step_time(n));
-    const auto start = Clock::now();
-    double measuring = 0;
-    for (std::size_t k = 1; k <= n; ++k)
-      {
-        const double t = benchmark_.step_time(k);
-        coupling::HybridStaticSolver::Report report;
-        try
-          {
-            report = solver_->solve(t);
-          }
-        catch (...)
-          {
-            solve_seconds_ = seconds_since(start) - measuring;
-            throw;
-          }
-        newton_iterations_ += report.iterations;
-        progress.update(k, t, "Newton " + std::to_string(report.iterations) + " it");
-        if (benchmark_.compare_index(k) < 0)
-          continue;
-        const auto measure_start = Clock::now();
+    benchmark_.run_load_steps(
+      folder, "hybrid", [&](double t) { return solver_->solve(t).iterations; },
+      [&](double t) -> const PlateMeasurement & {
         measurements_.push_back(measure(benchmark_.pressure_at(t), n_line_points));
-        measuring += seconds_since(measure_start);
-        std::ostringstream text;
-        text.precision(4);
-        text << "hybrid: p = " << measurements_.back().pressure / 1e6 << " MPa, Q(a/4) = "
-             << measurements_.back().section_shear << " N, max plastic strain "
-             << measurements_.back().max_plastic_strain;
-        folder.message(text.str());
-      }
-    progress.finish(n, benchmark_.step_time(n));
-    solve_seconds_ = seconds_since(start) - measuring;
+        return measurements_.back();
+      },
+      solve_seconds_, newton_iterations_);
   }
 
   PlateMeasurement HybridPlateSolver::measure(double pressure, unsigned int n_line_points)
@@ -142,39 +114,17 @@ namespace dsemfem
     m.reaction_z = p.fem().reaction_force(supports)[2] + solver_->lattice_reaction(p.spheres_in(all))[2];
 
     // Plastic zone: FE columns outside the DSEM core, lattice columns inside the DSEM region.
-    const double dx = benchmark_.length_x() / p.fem().settings().subdivisions[0];
-    const double dy = benchmark_.length_y() / p.fem().settings().subdivisions[1];
-    std::map<std::pair<long, long>, double> columns;
+    std::vector<std::array<double, 3>> cells;
     for (const auto &cell : post.cell_plasticity())
-      {
-        if (p.weights().zone({{cell.centre[0], cell.centre[1], cell.centre[2]}}) == coupling::OverlapWeights::Zone::core)
-          continue;
-        const long i = std::lround(std::floor((cell.centre[0] - benchmark_.origin()[0]) / dx));
-        const long j = std::lround(std::floor((cell.centre[1] - benchmark_.origin()[1]) / dy));
-        double &e = columns[{i, j}];
-        e = std::max(e, cell.max_plastic_strain);
-      }
-    for (const auto &[ij, e] : columns)
-      {
-        m.max_plastic_strain = std::max(m.max_plastic_strain, e);
-        if (e > 0)
-          m.plastic_columns.push_back({benchmark_.origin()[0] + (ij.first + 0.5) * dx,
-                                       benchmark_.origin()[1] + (ij.second + 0.5) * dy, dx, dy, e});
-      }
+      if (p.weights().zone({{cell.centre[0], cell.centre[1], cell.centre[2]}}) != coupling::OverlapWeights::Zone::core)
+        cells.push_back({{cell.centre[0], cell.centre[1], cell.max_plastic_strain}});
+    m.add_cell_columns(cells, benchmark_.origin(), benchmark_.length_x() / p.fem().settings().subdivisions[0],
+                       benchmark_.length_y() / p.fem().settings().subdivisions[1]);
     if (!solver_->lattice_state().empty())
       {
         const dsem::CubicLattice &lattice = p.dsem().lattice();
-        const dsem::LatticeProbe probe(p.dsem());
-        const std::vector<double> lattice_columns = probe.plastic_columns(solver_->lattice_state(), 2);
-        const double L = lattice.spacing();
-        for (std::size_t c = 0; c < lattice_columns.size(); ++c)
-          {
-            m.max_plastic_strain = std::max(m.max_plastic_strain, lattice_columns[c]);
-            if (lattice_columns[c] > 0)
-              m.plastic_columns.push_back({lattice.first_centre()[0] + double(c % lattice.n()[0]) * L,
-                                           lattice.first_centre()[1] + double(c / lattice.n()[0]) * L, L, L,
-                                           lattice_columns[c]});
-          }
+        m.add_lattice_columns(dsem::LatticeProbe(p.dsem()).plastic_columns(solver_->lattice_state(), 2),
+                              lattice.first_centre(), lattice.n()[0], lattice.spacing());
       }
     return m;
   }

@@ -6,9 +6,14 @@
 #pragma once
 
 #include "apps/report/PlateMeasurement.h"
+#include "dsem/io/ProgressLine.h"
+#include "dsem/io/RunFolder.h"
 #include "dsem/model/Model.h"
 
+#include <chrono>
 #include <cstddef>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace dsemfem
@@ -41,6 +46,49 @@ namespace dsemfem
 
     // n evenly spaced points on line I or II at height z.
     std::vector<Point> line_points(unsigned int line, unsigned int n, double z) const;
+
+    // The load sequence of one method: step(t) solves load step t and returns its Newton
+    // iterations; after each comparison step measure(t) records a measurement and returns it, and
+    // a line "label: p = ..., Q(a/4) = ..., max plastic strain ..." goes to the folder's log.
+    // Progress on the terminal. solve_seconds: the wall time without measuring (set also when a
+    // step throws); iterations: the sum over the steps.
+    template <class Step, class Measure>
+    void run_load_steps(dsem::RunFolder &folder, const std::string &label, Step &&step, Measure &&measure,
+                        double &solve_seconds, unsigned int &iterations) const
+    {
+      using Clock = std::chrono::steady_clock;
+      const auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+      dsem::ProgressLine progress(label, step_time(n_steps_));
+      const auto start = Clock::now();
+      double measuring = 0;
+      try
+        {
+          for (std::size_t k = 1; k <= n_steps_; ++k)
+            {
+              const double t = step_time(k);
+              const unsigned int n_iterations = step(t);
+              iterations += n_iterations;
+              progress.update(k, t, "Newton " + std::to_string(n_iterations) + " it");
+              if (compare_index(k) < 0)
+                continue;
+              const auto measure_start = Clock::now();
+              const PlateMeasurement &m = measure(t);
+              measuring += since(measure_start);
+              std::ostringstream text;
+              text.precision(4);
+              text << label << ": p = " << m.pressure / 1e6 << " MPa, Q(a/4) = " << m.section_shear
+                   << " N, max plastic strain " << m.max_plastic_strain;
+              folder.message(text.str());
+            }
+        }
+      catch (...)
+        {
+          solve_seconds = since(start) - measuring;
+          throw;
+        }
+      progress.finish(n_steps_, step_time(n_steps_));
+      solve_seconds = since(start) - measuring;
+    }
 
   private:
     const dsem::TimeFunction *pressure_;

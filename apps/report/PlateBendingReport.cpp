@@ -1,4 +1,5 @@
 #include "apps/report/PlateBendingReport.h"
+#include "dsem/base/NumberText.h"
 
 #include "apps/report/DsemPlateSolver.h"
 #include "apps/report/FemPlateSolver.h"
@@ -36,13 +37,7 @@ namespace dsemfem
     constexpr unsigned int hybrid_fem_cells = 20;
     constexpr unsigned int hybrid_layers = 5;
 
-    std::string text(double v)
-    {
-      std::ostringstream s;
-      s.precision(6);
-      s << v;
-      return s.str();
-    }
+    std::string text(double v) { return dsem::number_text(v, 6); }
 
     std::string mesh_text(const std::array<unsigned int, 3> &m)
     {
@@ -422,6 +417,37 @@ namespace dsemfem
           if (v.name == name)
             jobs.push_back({v, options_.layers[l]});
     std::vector<RunRecord> dsem_runs;
+    // One lattice-carrying run (a DSEM variant or the hybrid): build_and_solve() creates `solver`
+    // and solves; a failed or refused run is recorded in r, not fatal. Then r is compared with
+    // the reference and kept.
+    auto run_lattice_method = [&](RunRecord &r, const std::string &name, auto &solver, auto &&build_and_solve) {
+      const auto start = Clock::now();
+      try
+        {
+          build_and_solve();
+        }
+      catch (const dsem::RunFailure &e)
+        {
+          r.completed = false;
+          r.failure = e.what();
+          folder.message(name + " failed: " + r.failure);
+        }
+      catch (const dsem::InputError &e)
+        {
+          r.completed = false;
+          r.failure = e.what();
+          folder.message(name + " refused: " + r.failure);
+        }
+      r.time_s = solver ? solver->setup_seconds() + solver->solve_seconds()
+                        : std::chrono::duration<double>(Clock::now() - start).count();
+      if (solver)
+        {
+          r.measurements = solver->measurements();
+          r.details["newton_iterations"] = solver->newton_iterations();
+        }
+      compare(r, true);
+      dsem_runs.push_back(std::move(r));
+    };
     for (std::size_t j = 0; j < jobs.size(); ++j)
       {
         const Job &job = jobs[j];
@@ -434,43 +460,20 @@ namespace dsemfem
         r.description = job.variant.description;
         r.layers = job.layers;
         const std::string name = job.variant.name + "_" + std::to_string(job.layers) + "layers";
-        const auto start = Clock::now();
         std::unique_ptr<DsemPlateSolver> solver;
-        try
-          {
-            solver = std::make_unique<DsemPlateSolver>(*scene, benchmark);
-            r.unknowns = 3 * solver->n_spheres();
-            r.details = {{"spheres", solver->n_spheres()},
-                         {"radius_m", solver->radius()},
-                         {"boundary_sphere_fraction", solver->boundary_fraction()}};
-            folder.message("[" + std::to_string(j + 1) + "/" + std::to_string(jobs.size()) + "] DSEM " + name + ": " +
-                           std::to_string(solver->n_spheres()) + " spheres, r = " + text(solver->radius()) + " m, " +
-                           text(100 * solver->boundary_fraction()) + " % on the boundary");
-            // Fields of the best rule at every layer count.
-            const bool fields = job.variant.name == "calibrated";
-            solver->solve(folder, fields ? fields_directory : std::filesystem::path(), name);
-          }
-        catch (const dsem::RunFailure &e)
-          {
-            r.completed = false;
-            r.failure = e.what();
-            folder.message("DSEM " + name + " failed: " + r.failure);
-          }
-        catch (const dsem::InputError &e)
-          {
-            r.completed = false;
-            r.failure = e.what();
-            folder.message("DSEM " + name + " refused: " + r.failure);
-          }
-        r.time_s = solver ? solver->setup_seconds() + solver->solve_seconds()
-                          : std::chrono::duration<double>(Clock::now() - start).count();
-        if (solver)
-          {
-            r.measurements = solver->measurements();
-            r.details["newton_iterations"] = solver->newton_iterations();
-          }
-        compare(r, true);
-        dsem_runs.push_back(std::move(r));
+        run_lattice_method(r, "DSEM " + name, solver, [&]() {
+          solver = std::make_unique<DsemPlateSolver>(*scene, benchmark);
+          r.unknowns = 3 * solver->n_spheres();
+          r.details = {{"spheres", solver->n_spheres()},
+                       {"radius_m", solver->radius()},
+                       {"boundary_sphere_fraction", solver->boundary_fraction()}};
+          folder.message("[" + std::to_string(j + 1) + "/" + std::to_string(jobs.size()) + "] DSEM " + name + ": " +
+                         std::to_string(solver->n_spheres()) + " spheres, r = " + text(solver->radius()) + " m, " +
+                         text(100 * solver->boundary_fraction()) + " % on the boundary");
+          // Fields of the best rule at every layer count.
+          const bool fields = job.variant.name == "calibrated";
+          solver->solve(folder, fields ? fields_directory : std::filesystem::path(), name);
+        });
       }
 
     // ---- hybrid: DSEM patch inside the FEM -------------------------------------------------------
@@ -484,41 +487,18 @@ namespace dsemfem
                         std::to_string(int(100 * hybrid_patch_fraction)) + "% of each side";
         r.layers = hybrid_layers;
         r.mesh = std::to_string(hybrid_fem_cells) + "x" + std::to_string(hybrid_fem_cells) + "x2";
-        const auto start = Clock::now();
         std::unique_ptr<HybridPlateSolver> solver;
-        try
-          {
-            auto scene = read_scene(options_.scene_file, options_.overrides,
-                                    HybridPlateSolver::overrides(benchmark, hybrid_patch_fraction, hybrid_fem_cells,
-                                                                 hybrid_layers));
-            solver = std::make_unique<HybridPlateSolver>(*scene, benchmark);
-            r.unknowns = solver->n_unknowns();
-            r.details = {{"spheres", solver->n_spheres()}, {"fem_dofs", solver->n_fem_dofs()}};
-            folder.message("hybrid: " + r.description + ", " + std::to_string(solver->n_spheres()) + " spheres, " +
-                           std::to_string(solver->n_unknowns()) + " unknowns");
-            solver->solve(folder, fem_line_points);
-          }
-        catch (const dsem::RunFailure &e)
-          {
-            r.completed = false;
-            r.failure = e.what();
-            folder.message("hybrid failed: " + r.failure);
-          }
-        catch (const dsem::InputError &e)
-          {
-            r.completed = false;
-            r.failure = e.what();
-            folder.message("hybrid refused: " + r.failure);
-          }
-        r.time_s = solver ? solver->setup_seconds() + solver->solve_seconds()
-                          : std::chrono::duration<double>(Clock::now() - start).count();
-        if (solver)
-          {
-            r.measurements = solver->measurements();
-            r.details["newton_iterations"] = solver->newton_iterations();
-          }
-        compare(r, true);
-        dsem_runs.push_back(std::move(r));
+        run_lattice_method(r, "hybrid", solver, [&]() {
+          auto scene = read_scene(options_.scene_file, options_.overrides,
+                                  HybridPlateSolver::overrides(benchmark, hybrid_patch_fraction, hybrid_fem_cells,
+                                                               hybrid_layers));
+          solver = std::make_unique<HybridPlateSolver>(*scene, benchmark);
+          r.unknowns = solver->n_unknowns();
+          r.details = {{"spheres", solver->n_spheres()}, {"fem_dofs", solver->n_fem_dofs()}};
+          folder.message("hybrid: " + r.description + ", " + std::to_string(solver->n_spheres()) + " spheres, " +
+                         std::to_string(solver->n_unknowns()) + " unknowns");
+          solver->solve(folder, fem_line_points);
+        });
       }
 
     // ---- files ------------------------------------------------------------------------------------

@@ -2,7 +2,10 @@
 // the FEM and every DSEM variant so that PlateComparison can difference them (docs/validation.md).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,5 +34,36 @@ namespace dsemfem
     double reaction_z = 0;
     std::vector<PlasticColumn> plastic_columns; // only columns with plastic strain > 0
     double max_plastic_strain = 0;
+
+    // Lattice columns: per column i + n_x j (LatticeProbe::plastic_columns) the largest plastic
+    // strain; the column stands on the sphere at first + (i, j) L.
+    void add_lattice_columns(const std::vector<double> &columns, const Point &first, int n_x, double L)
+    {
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        {
+          max_plastic_strain = std::max(max_plastic_strain, columns[c]);
+          if (columns[c] > 0)
+            plastic_columns.push_back({first[0] + double(c % n_x) * L, first[1] + double(c / n_x) * L, L, L, columns[c]});
+        }
+    }
+
+    // FE cells of a box mesh with cells dx x dy from `origin`, each given as (centre x, centre y,
+    // largest plastic strain): grouped into cell columns.
+    void add_cell_columns(const std::vector<std::array<double, 3>> &cells, const Point &origin, double dx, double dy)
+    {
+      std::map<std::pair<long, long>, double> columns;
+      for (const auto &c : cells)
+        {
+          double &e = columns[{std::lround(std::floor((c[0] - origin[0]) / dx)),
+                               std::lround(std::floor((c[1] - origin[1]) / dy))}];
+          e = std::max(e, c[2]);
+        }
+      for (const auto &[ij, e] : columns)
+        {
+          max_plastic_strain = std::max(max_plastic_strain, e);
+          if (e > 0)
+            plastic_columns.push_back({origin[0] + (ij.first + 0.5) * dx, origin[1] + (ij.second + 0.5) * dy, dx, dy, e});
+        }
+    }
   };
 } // namespace dsemfem
