@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <type_traits>
 #include <vector>
 
@@ -50,6 +51,20 @@ namespace dsem
       return sum;
     }
 
+    // Expands a row's one-byte stiffness codes into values, because a lookup through a code does
+    // not vectorise. Interior rows hold one code except at their two ends (x faces).
+    void expand_codes(const std::uint8_t *c, int count, const double *table, double *out)
+    {
+      if (count >= 4 && std::memcmp(c + 1, c + 2, count - 3) == 0)
+        {
+          std::fill(out + 1, out + count - 1, table[c[1]]);
+          out[0] = table[c[0]], out[count - 1] = table[c[count - 1]];
+        }
+      else
+        for (int i = 0; i < count; ++i)
+          out[i] = table[c[i]];
+    }
+
     struct RowBuffers
     {
       std::vector<double> values;
@@ -83,6 +98,7 @@ namespace dsem
     double W = for_each_row(ny, nz, [&](int j, int kz) -> double {
       const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
       double energy = 0;
+      double *const scratch = buffers.get(5, nx);
       for (int d = 0; d < nd; ++d)
         {
           const auto &e = CubicLattice::directions()[d];
@@ -96,22 +112,19 @@ namespace dsem
           const std::uint8_t *c = codes + d * N + row;
           const double *ax = ux + row, *ay = uy + row, *az = uz + row;
           const double *bx = ux + row + off, *by = uy + row + off, *bz = uz + row + off;
-          // Interior rows have one stiffness code throughout: then no table lookup per bond.
-          bool uniform = true;
-          for (int i = 1; i < count && uniform; ++i)
-            uniform = c[i] == c[0];
-          const double kn_row = kn_table[c[0]], ks_row = ks_table[c[0]];
+          double *const kn = scratch, *const ks = scratch + nx;
+          expand_codes(c, count, kn_table, kn);
+          if constexpr (classic)
+            expand_codes(c, count, ks_table, ks);
           // Force on the first sphere of bond i (towards the second when stretched), energy.
-          auto bond = [&](auto uniform_row, int i, double &gx, double &gy, double &gz) -> double {
-            const double kn = decltype(uniform_row)::value ? kn_row : kn_table[c[i]];
+          auto bond = [&](int i, double &gx, double &gy, double &gz) -> double {
             const double dx = bx[i] - ax[i], dy = by[i] - ay[i], dz = bz[i] - az[i];
             if constexpr (classic)
               {
-                const double ks = decltype(uniform_row)::value ? ks_row : ks_table[c[i]];
                 const double dn = n0 * dx + n1 * dy + n2 * dz;
                 const double tx = dx - dn * n0, ty = dy - dn * n1, tz = dz - dn * n2;
-                gx = kn * dn * n0 + ks * tx, gy = kn * dn * n1 + ks * ty, gz = kn * dn * n2 + ks * tz;
-                return 0.5 * (kn * dn * dn + ks * (tx * tx + ty * ty + tz * tz));
+                gx = kn[i] * dn * n0 + ks[i] * tx, gy = kn[i] * dn * n1 + ks[i] * ty, gz = kn[i] * dn * n2 + ks[i] * tz;
+                return 0.5 * (kn[i] * dn * dn + ks[i] * (tx * tx + ty * ty + tz * tz));
               }
             else
               {
@@ -121,46 +134,39 @@ namespace dsem
                 const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
                 const double numerator = 2 * (X0 * dx + X1 * dy + X2 * dz) + dx * dx + dy * dy + dz * dz;
                 const double r = 1.0 / (length * (length + l0));
-                const double scale = kn * numerator * r;
+                const double scale = kn[i] * numerator * r;
                 const double elongation = numerator * length * r;
                 gx = scale * qx, gy = scale * qy, gz = scale * qz;
-                return 0.5 * kn * elongation * elongation;
+                return 0.5 * kn[i] * elongation * elongation;
               }
           };
           double *sx = fx + row, *sy = fy + row, *sz = fz + row;
           double *tx = fx + row + off, *ty = fy + row + off, *tz = fz + row + off;
-          auto row_loop = [&](auto uniform_row) {
-            if (e[1] == 0 && e[2] == 0)
-              {
-                // Bonds along the row: i and i + 1 both get written, so through a buffer.
-                double *g = buffers.get(3, nx);
-                double *gx = g, *gy = g + nx, *gz = g + 2 * nx;
+          if (e[1] == 0 && e[2] == 0)
+            {
+              // Bonds along the row: i and i + 1 both get written, so through a buffer.
+              double *gx = scratch + 2 * nx, *gy = gx + nx, *gz = gy + nx;
 #pragma omp simd reduction(+ : energy)
-                for (int i = 0; i < count; ++i)
-                  energy += bond(uniform_row, i, gx[i], gy[i], gz[i]);
+              for (int i = 0; i < count; ++i)
+                energy += bond(i, gx[i], gy[i], gz[i]);
 #pragma omp simd
-                for (int i = 0; i < count; ++i)
-                  sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
+              for (int i = 0; i < count; ++i)
+                sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
 #pragma omp simd
-                for (int i = 0; i < count; ++i)
-                  tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
-              }
-            else
-              {
-#pragma omp simd reduction(+ : energy)
-                for (int i = 0; i < count; ++i)
-                  {
-                    double gx, gy, gz;
-                    energy += bond(uniform_row, i, gx, gy, gz);
-                    sx[i] += gx, sy[i] += gy, sz[i] += gz;
-                    tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
-                  }
-              }
-          };
-          if (uniform)
-            row_loop(std::true_type{});
+              for (int i = 0; i < count; ++i)
+                tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
+            }
           else
-            row_loop(std::false_type{});
+            {
+#pragma omp simd reduction(+ : energy)
+              for (int i = 0; i < count; ++i)
+                {
+                  double gx, gy, gz;
+                  energy += bond(i, gx, gy, gz);
+                  sx[i] += gx, sy[i] += gy, sz[i] += gz;
+                  tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
+                }
+            }
         }
       return energy;
     });
@@ -177,18 +183,15 @@ namespace dsem
           // Corner (a): offset (a & 1) along x, then y (a >> 1 & 1) and z (a >> 2 & 1).
           const std::size_t yz[4] = {row, row + nx, row + plane, row + plane + nx};
           // Per cell, the forces on its x-lower and x-upper corners of each (y, z) pair.
-          double *g = buffers.get(24, nx);
+          double *g = buffers.get(25, nx);
           double energy = 0;
           if constexpr (!tangential)
             {
               // Volumetric cells written out so that the loop vectorises: G from the corner
               // sums, theta = det(I + G) - 1 without cancellation, P = K theta cof(I + G).
               // Buffer layout: corner a, component c at g[(3 a + c) nx + i].
-              const std::uint8_t *cc_row = cell_codes + row;
-              bool uniform = true;
-              for (int i = 1; i < count && uniform; ++i)
-                uniform = cc_row[i] == cc_row[0];
-              const double K_row = vol_table[cc_row[0]];
+              double *const modulus = g + 24 * nx;
+              expand_codes(cell_codes + row, count, vol_table, modulus);
               // Rows of the 8 corners (lower in x; the upper corner of cell i is i + 1) and
               // their forces, as plain pointers so that the loop keeps them in registers.
               const double *x0 = ux + yz[0], *x2 = ux + yz[1], *x4 = ux + yz[2], *x6 = ux + yz[3];
@@ -200,14 +203,13 @@ namespace dsem
               double *const gx1 = g + 3 * nx, *const gx3 = g + 9 * nx, *const gx5 = g + 15 * nx, *const gx7 = g + 21 * nx;
               double *const gy1 = gx1 + nx, *const gy3 = gx3 + nx, *const gy5 = gx5 + nx, *const gy7 = gx7 + nx;
               double *const gz1 = gy1 + nx, *const gz3 = gy3 + nx, *const gz5 = gy5 + nx, *const gz7 = gy7 + nx;
-              auto cell_loop = [&](auto uniform_row) {
 #pragma omp simd reduction(+ : energy)
-                for (int i = 0; i < count; ++i)
-                  {
-                    const double K = decltype(uniform_row)::value ? K_row : vol_table[cc_row[i]];
+              for (int i = 0; i < count; ++i)
+                {
                     // G[c][J] = sum over corners of u_c s_J / (4 L).
-                    auto gradient = [&](const double *r0, const double *r2, const double *r4, const double *r6,
-                                        double &g0, double &g1, double &g2) {
+                    // (i is passed, not captured: a captured loop index keeps the loop scalar.)
+                    auto gradient = [inv_4L](int i, const double *r0, const double *r2, const double *r4,
+                                             const double *r6, double &g0, double &g1, double &g2) {
                       const double u0 = r0[i], u1 = r0[i + 1], u2 = r2[i], u3 = r2[i + 1], u4 = r4[i], u5 = r4[i + 1],
                                    u6 = r6[i], u7 = r6[i + 1];
                       g0 = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
@@ -215,9 +217,9 @@ namespace dsem
                       g2 = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
                     };
                     double G00, G01, G02, G10, G11, G12, G20, G21, G22;
-                    gradient(x0, x2, x4, x6, G00, G01, G02);
-                    gradient(y0, y2, y4, y6, G10, G11, G12);
-                    gradient(z0, z2, z4, z6, G20, G21, G22);
+                    gradient(i, x0, x2, x4, x6, G00, G01, G02);
+                    gradient(i, y0, y2, y4, y6, G10, G11, G12);
+                    gradient(i, z0, z2, z4, z6, G20, G21, G22);
                     const double trace = G00 + G11 + G22;
                     const double trace_square =
                       G00 * G00 + G11 * G11 + G22 * G22 + 2 * (G01 * G10 + G02 * G20 + G12 * G21);
@@ -225,7 +227,7 @@ namespace dsem
                                        G02 * (G10 * G21 - G11 * G20);
                     const double theta = trace + 0.5 * (trace * trace - trace_square) + det;
                     const double F00 = 1 + G00, F11 = 1 + G11, F22 = 1 + G22;
-                    const double scale = K * theta * inv_4L;
+                    const double scale = modulus[i] * theta * inv_4L;
                     // c_iJ = K theta cof(F)_iJ / (4 L); the force on corner a is -(c_i . s_a).
                     const double c00 = scale * (F11 * F22 - G12 * G21), c01 = scale * (G12 * G20 - G10 * F22),
                                  c02 = scale * (G10 * G21 - F11 * G20);
@@ -233,11 +235,11 @@ namespace dsem
                                  c12 = scale * (G01 * G20 - F00 * G21);
                     const double c20 = scale * (G01 * G12 - G02 * F11), c21 = scale * (G02 * G10 - F00 * G12),
                                  c22 = scale * (F00 * F11 - G01 * G10);
-                    energy += 0.5 * K * theta * theta;
+                    energy += 0.5 * modulus[i] * theta * theta;
                     // x-lower corners (a even) are written directly (no other cell of this row
                     // writes sphere i there); x-upper corners go through the buffer.
-                    auto corners = [&](double a, double b, double e, double *f0, double *f2, double *f4, double *f6,
-                                       double *g1, double *g3, double *g5, double *g7) {
+                    auto corners = [](int i, double a, double b, double e, double *f0, double *f2, double *f4,
+                                      double *f6, double *g1, double *g3, double *g5, double *g7) {
                       f0[i] += a + b + e;
                       f2[i] += a - b + e;
                       f4[i] += a + b - e;
@@ -247,15 +249,10 @@ namespace dsem
                       g5[i] = -a + b - e;
                       g7[i] = -a - b - e;
                     };
-                    corners(c00, c01, c02, fx0, fx2, fx4, fx6, gx1, gx3, gx5, gx7);
-                    corners(c10, c11, c12, fy0, fy2, fy4, fy6, gy1, gy3, gy5, gy7);
-                    corners(c20, c21, c22, fz0, fz2, fz4, fz6, gz1, gz3, gz5, gz7);
+                    corners(i, c00, c01, c02, fx0, fx2, fx4, fx6, gx1, gx3, gx5, gx7);
+                    corners(i, c10, c11, c12, fy0, fy2, fy4, fy6, gy1, gy3, gy5, gy7);
+                    corners(i, c20, c21, c22, fz0, fz2, fz4, fz6, gz1, gz3, gz5, gz7);
                   }
-              };
-              if (uniform)
-                cell_loop(std::true_type{});
-              else
-                cell_loop(std::false_type{});
               for (int pair = 0; pair < 4; ++pair)
                 {
                   const double *upper = g + (3 * (2 * pair + 1)) * nx;
