@@ -14,6 +14,10 @@ add_library(dsemfem_app
   bench/CantileverStaticBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
   bench/HybridBenchmark.cpp
+  bench/KernelFeaturesBenchmark.cpp
+  bench/KernelMeasurement.cpp
+  bench/KernelScalingBenchmark.cpp
+  bench/RooflineBenchmark.cpp
   report/DsemPlateSolver.cpp
   report/FemPlateSolver.cpp
   report/HybridPlateSolver.cpp
@@ -34,6 +38,10 @@ target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dsemfem_setup_dealii_target(dsemfem_app)
 target_link_libraries(dsemfem_app dsem fem coupling Boost::program_options)
+# The machine-rate loops of the roofline must be compiled like the kernel they bound (dsem/'s
+# flags), not with deal.II's: with errno-setting sqrt they would not vectorise. Unrolled, so that
+# the 8 independent vectors stay in registers and the rates are throughputs, not latencies.
+set_source_files_properties(bench/RooflineBenchmark.cpp PROPERTIES COMPILE_OPTIONS "${DSEMFEM_DSEM_FLAGS};-funroll-loops")
 
 add_executable(dsemfem dsemfem.cpp)
 dsemfem_setup_dealii_target(dsemfem)

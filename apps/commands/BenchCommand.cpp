@@ -3,6 +3,9 @@
 #include "apps/bench/CantileverStaticBenchmark.h"
 #include "apps/bench/ElasticKernelBenchmark.h"
 #include "apps/bench/HybridBenchmark.h"
+#include "apps/bench/KernelFeaturesBenchmark.h"
+#include "apps/bench/KernelScalingBenchmark.h"
+#include "apps/bench/RooflineBenchmark.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -24,6 +27,9 @@ namespace dsemfem
     {
       std::vector<std::unique_ptr<Benchmark>> list;
       list.push_back(std::make_unique<ElasticKernelBenchmark>());
+      list.push_back(std::make_unique<KernelScalingBenchmark>());
+      list.push_back(std::make_unique<KernelFeaturesBenchmark>());
+      list.push_back(std::make_unique<RooflineBenchmark>());
       list.push_back(std::make_unique<CantileverStaticBenchmark>());
       list.push_back(std::make_unique<HybridBenchmark>());
       return list;
