@@ -13,11 +13,13 @@ add_library(dsemfem_app
   bench/Benchmark.cpp
   bench/CantileverStaticBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
+  bench/FemBenchmark.cpp
   bench/HybridBenchmark.cpp
   bench/KernelFeaturesBenchmark.cpp
   bench/KernelMeasurement.cpp
   bench/KernelScalingBenchmark.cpp
   bench/RooflineBenchmark.cpp
+  bench/StaticScalingBenchmark.cpp
   report/DsemPlateSolver.cpp
   report/FemPlateSolver.cpp
   report/HybridPlateSolver.cpp
@@ -51,3 +53,5 @@ target_link_libraries(dsemfem dsemfem_app)
 add_executable(fem_benchmarks benchmarks/fem_benchmarks.cpp)
 dsemfem_setup_dealii_target(fem_benchmarks)
 target_link_libraries(fem_benchmarks fem)
+# `dsemfem bench fem` runs it.
+add_dependencies(dsemfem fem_benchmarks)

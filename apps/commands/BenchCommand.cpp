@@ -2,10 +2,12 @@
 
 #include "apps/bench/CantileverStaticBenchmark.h"
 #include "apps/bench/ElasticKernelBenchmark.h"
+#include "apps/bench/FemBenchmark.h"
 #include "apps/bench/HybridBenchmark.h"
 #include "apps/bench/KernelFeaturesBenchmark.h"
 #include "apps/bench/KernelScalingBenchmark.h"
 #include "apps/bench/RooflineBenchmark.h"
+#include "apps/bench/StaticScalingBenchmark.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
 #include "dsem/io/AtomicFile.h"
@@ -31,6 +33,8 @@ namespace dsemfem
       list.push_back(std::make_unique<KernelFeaturesBenchmark>());
       list.push_back(std::make_unique<RooflineBenchmark>());
       list.push_back(std::make_unique<CantileverStaticBenchmark>());
+      list.push_back(std::make_unique<StaticScalingBenchmark>());
+      list.push_back(std::make_unique<FemBenchmark>());
       list.push_back(std::make_unique<HybridBenchmark>());
       return list;
     }

@@ -161,55 +161,60 @@ namespace dsem
     const DsemSettings &settings = system_.settings();
     const double dt = dt_, alpha = settings.rayleigh_alpha, beta = settings.rayleigh_beta;
     const double cundall = settings.cundall_alpha;
-    for (int d = 0; d < 3; ++d)
-      {
-        double *v = v_.component(d).data();
-        const double *fi = f_int_.component(d).data();
-        const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
-        const double *fo = keeps_old_force_ ? f_int_old_.component(d).data() : nullptr;
-        double diss = 0, ke = 0, kes = 0, w = 0;
-#pragma omp parallel for simd schedule(static) reduction(+ : diss, ke, kes, w)
-        for (std::size_t s = 0; s < n; ++s)
-          {
-            const double v_minus = v[s];
-            const double external = fe ? fe[s] : 0.0;
-            double F = fi[s] + external;
-            double v_plus;
-            if constexpr (damping == Damping::none)
-              v_plus = v_minus + dt * F * inv_m[s];
-            else if constexpr (damping == Damping::rayleigh)
-              {
-                // beta K v ~ -(f_int(n) - f_int(n-1)) / dt; alpha M v implicit at the mid-step.
-                const double f_beta = fo ? beta * (fi[s] - fo[s]) / dt : 0.0;
-                F += f_beta;
-                v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_m[s]) / (1 + 0.5 * alpha * dt);
-                const double v_mid = 0.5 * (v_minus + v_plus);
-                diss += constrained[3 * s + d] ? 0.0 : dt * (alpha * m[s] * v_mid * v_mid - f_beta * v_mid);
-              }
-            else if constexpr (damping == Damping::cundall)
-              {
-                const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
-                const double f_damp = -cundall * std::abs(F) * sign;
-                v_plus = v_minus + dt * (F + f_damp) * inv_m[s];
-                diss -= constrained[3 * s + d] ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
-              }
-            else
-              {
-                v_plus = ((2 - c_adaptive * dt) * v_minus + 2 * dt * F * inv_m[s]) / (2 + c_adaptive * dt);
-                const double v_mid = 0.5 * (v_minus + v_plus);
-                diss += constrained[3 * s + d] ? 0.0 : dt * c_adaptive * m[s] * v_mid * v_mid;
-              }
-            // The new loads' half of the trapezoid work over the increment dt v(n+1/2).
-            w += 0.5 * external * dt * v_minus;
-            if (constrained[3 * s + d])
-              v_plus = v_minus; // set by the constraint pass
-            const double mean = 0.5 * (v_minus + v_plus);
-            ke += 0.5 * m[s] * mean * mean;
-            kes += 0.5 * m[s] * v_minus * v_plus;
-            v[s] = v_plus;
-          }
-        dissipation += diss, kinetic += ke, kinetic_staggered += kes, work += w;
-      }
+    // One pass over the spheres for all three components: the masses are read once.
+    double *const v[3] = {v_.x.data(), v_.y.data(), v_.z.data()};
+    const double *const fi[3] = {f_int_.x.data(), f_int_.y.data(), f_int_.z.data()};
+    const bool loads = has_loads_, old_force = keeps_old_force_;
+    const double *const fe[3] = {loads ? f_ext_.x.data() : nullptr, loads ? f_ext_.y.data() : nullptr,
+                                 loads ? f_ext_.z.data() : nullptr};
+    const double *const fo[3] = {old_force ? f_int_old_.x.data() : nullptr, old_force ? f_int_old_.y.data() : nullptr,
+                                 old_force ? f_int_old_.z.data() : nullptr};
+    double diss = 0, ke = 0, kes = 0, w = 0, w_next = 0;
+#pragma omp parallel for simd schedule(static) reduction(+ : diss, ke, kes, w, w_next)
+    for (std::size_t s = 0; s < n; ++s)
+      for (int d = 0; d < 3; ++d)
+        {
+          const double v_minus = v[d][s];
+          const double external = loads ? fe[d][s] : 0.0;
+          double F = fi[d][s] + external;
+          double v_plus;
+          if constexpr (damping == Damping::none)
+            v_plus = v_minus + dt * F * inv_m[s];
+          else if constexpr (damping == Damping::rayleigh)
+            {
+              // beta K v ~ -(f_int(n) - f_int(n-1)) / dt; alpha M v implicit at the mid-step.
+              const double f_beta = old_force ? beta * (fi[d][s] - fo[d][s]) / dt : 0.0;
+              F += f_beta;
+              v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_m[s]) / (1 + 0.5 * alpha * dt);
+              const double v_mid = 0.5 * (v_minus + v_plus);
+              diss += constrained[3 * s + d] ? 0.0 : dt * (alpha * m[s] * v_mid * v_mid - f_beta * v_mid);
+            }
+          else if constexpr (damping == Damping::cundall)
+            {
+              const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
+              const double f_damp = -cundall * std::abs(F) * sign;
+              v_plus = v_minus + dt * (F + f_damp) * inv_m[s];
+              diss -= constrained[3 * s + d] ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
+            }
+          else
+            {
+              v_plus = ((2 - c_adaptive * dt) * v_minus + 2 * dt * F * inv_m[s]) / (2 + c_adaptive * dt);
+              const double v_mid = 0.5 * (v_minus + v_plus);
+              diss += constrained[3 * s + d] ? 0.0 : dt * c_adaptive * m[s] * v_mid * v_mid;
+            }
+          // The new loads' half of the trapezoid work over the increment dt v(n+1/2).
+          w += 0.5 * external * dt * v_minus;
+          if (constrained[3 * s + d])
+            v_plus = v_minus; // set by the constraint pass
+          const double mean = 0.5 * (v_minus + v_plus);
+          ke += 0.5 * m[s] * mean * mean;
+          kes += 0.5 * m[s] * v_minus * v_plus;
+          // The half the next drift will count (instability check only).
+          w_next += 0.5 * external * dt * v_plus;
+          v[d][s] = v_plus;
+        }
+    dissipation += diss, kinetic += ke, kinetic_staggered += kes, work += w;
+    pending_work_ = w_next;
   }
 
   double ExplicitIntegrator::kick()
@@ -275,6 +280,7 @@ namespace dsem
         reaction_[c] = m[s] * acceleration - f_int_.component(d)[s] - external(d, s);
         v_constrained_old_[c] = v;
         // The free pass counted this component with v(n+1/2) = v(n-1/2); correct it.
+        pending_work_ += 0.5 * ((reaction_[c] + external(d, s)) * v - external(d, s) * v_minus) * dt;
         const double mean = 0.5 * (v_minus + v);
         kinetic += 0.5 * m[s] * (mean * mean - v_minus * v_minus);
         kinetic_staggered += 0.5 * m[s] * (v_minus * v - v_minus * v_minus);
@@ -345,10 +351,13 @@ namespace dsem
   void ExplicitIntegrator::check_stability() const
   {
     // Positive energy of the free motion: kinetic energy of free components plus |strain energy|.
+    // The energy put in includes the half of the last step's load work that the next drift
+    // counts: a load switched on at rest has done no counted work after one step.
     const double positive_energy = kinetic_free_ + std::abs(energies_.strain);
     const double limit = system_.settings().energy_growth_limit;
+    const double energy_in = energies_.energy_in + std::abs(pending_work_);
     const bool finite = std::isfinite(positive_energy) && std::isfinite(energies_.kinetic);
-    if (finite && !(positive_energy > limit * energies_.energy_in))
+    if (finite && !(positive_energy > limit * energy_in))
       return;
     // Locate the sphere with the largest (or a non-finite) velocity.
     std::size_t worst = 0;
@@ -372,7 +381,7 @@ namespace dsem
     out << "unstable explicit integration at step " << n_steps_ << " (t = " << time_ << "): ";
     if (finite)
       out << "the energy of the lattice (" << positive_energy << " J) exceeds " << limit << " x the energy put in ("
-          << energies_.energy_in << " J)";
+          << energy_in << " J)";
     else
       out << "non-finite velocities or energy";
     out << "; worst sphere " << worst << " at grid (" << g[0] << ", " << g[1] << ", " << g[2] << "), x = (" << x[0]

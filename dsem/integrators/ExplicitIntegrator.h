@@ -108,6 +108,7 @@ namespace dsem
     EnergyBalance energies_;      // all at the current integer step
     double kinetic_free_ = 0;     // kinetic energy of the free components (instability check)
     double last_dissipation_ = 0; // dissipation of the last kick
+    double pending_work_ = 0;     // load and support work of the last kick's velocity, not yet counted
     LatticeState committed_, trial_;
     std::vector<std::pair<std::size_t, int>> candidates_;
     double fracture_energy_ = 0;
