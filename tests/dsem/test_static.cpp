@@ -136,6 +136,38 @@ TEST(StaticSolve, NewtonAndDynamicRelaxationAgree)
   EXPECT_LT(difference / largest, 1e-4);
 }
 
+TEST(StaticSolve, RelaxationOfALoadSwitchedOnAtRestIsNotTakenForAnInstability)
+{
+  // A ramped tip load (zero at t = 0) frozen at t = 1: the first relaxation step starts from rest
+  // under the full load, so no load work has been counted yet when the step's energy is checked
+  // (once read as an energy blow-up at step 1).
+  const double L = 1e-3, P = 5.0;
+  Model m = cantilever(3, 15, 0.3, L, P);
+  TimeFunction ramp;
+  ramp.expression = "-P*t";
+  ramp.function = [P](double t) { return -P * t; };
+  m.loads.forces.back().value[2] = ramp;
+  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+  settings.static_tolerance = 1e-8;
+  DsemSystem system(m, settings);
+  VectorField u(system.n_spheres());
+  StaticNewtonSolver(system).solve(1.0, u);
+  DynamicRelaxationSolver relaxation(system, 0.9 * system.time_step_bound());
+  DynamicRelaxationSolver::Report report;
+  ASSERT_NO_THROW(report = relaxation.solve(1.0));
+  const VectorField &v = relaxation.integrator().displacement();
+  double difference = 0, largest = 0;
+  for (int d = 0; d < 3; ++d)
+    for (std::size_t s = 0; s < system.n_spheres(); ++s)
+      {
+        difference = std::max(difference, std::abs(u.component(d)[s] - v.component(d)[s]));
+        largest = std::max(largest, std::abs(u.component(d)[s]));
+      }
+  std::printf("ramped load, relaxation from rest: %zu steps, max difference to Newton %.2e of max |u|\n", report.steps,
+              difference / largest);
+  EXPECT_LT(difference / largest, 1e-4);
+}
+
 TEST(StaticSolve, UnrestrainedBodyIsReportedAsSingular)
 {
   Model m = dsem_test::box_model({{3, 3, 3}}, 1e-3, 200e9, 0.3);
