@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <type_traits>
 #include <vector>
 
@@ -52,12 +51,13 @@ namespace dsem
     }
 
     // Expands a row's one-byte stiffness codes into values, because a lookup through a code does
-    // not vectorise. Interior rows hold one code except at their two ends (x faces).
-    void expand_codes(const std::uint8_t *c, int count, const double *table, double *out)
+    // not vectorise. Most rows hold one code except at their two ends (x faces): `interior` is
+    // that code (LatticeStiffness::row_interior_bond_codes), or 0.
+    void expand_codes(const std::uint8_t *c, int count, std::uint8_t interior, const double *table, double *out)
     {
-      if (count >= 4 && std::memcmp(c + 1, c + 2, count - 3) == 0)
+      if (interior != 0)
         {
-          std::fill(out + 1, out + count - 1, table[c[1]]);
+          std::fill(out + 1, out + count - 1, table[interior]);
           out[0] = table[c[0]], out[count - 1] = table[c[count - 1]];
         }
       else
@@ -85,6 +85,8 @@ namespace dsem
     const std::size_t N = lattice.n_spheres();
     const double L = lattice.spacing();
     const std::uint8_t *codes = k.bond_codes().data();
+    const std::uint8_t *row_codes = k.row_interior_bond_codes().data();
+    const std::size_t n_rows = static_cast<std::size_t>(ny) * nz;
     const double *kn_table = k.normal_table().data();
     const double *ks_table = k.tangential_table().data();
     const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
@@ -113,9 +115,10 @@ namespace dsem
           const double *ax = ux + row, *ay = uy + row, *az = uz + row;
           const double *bx = ux + row + off, *by = uy + row + off, *bz = uz + row + off;
           double *const kn = scratch, *const ks = scratch + nx;
-          expand_codes(c, count, kn_table, kn);
+          const std::uint8_t interior = row_codes[d * n_rows + row / nx];
+          expand_codes(c, count, interior, kn_table, kn);
           if constexpr (classic)
-            expand_codes(c, count, ks_table, ks);
+            expand_codes(c, count, interior, ks_table, ks);
           // Force on the first sphere of bond i (towards the second when stretched), energy.
           auto bond = [&](int i, double &gx, double &gy, double &gz) -> double {
             const double dx = bx[i] - ax[i], dy = by[i] - ay[i], dz = bz[i] - az[i];
@@ -191,7 +194,7 @@ namespace dsem
               // sums, theta = det(I + G) - 1 without cancellation, P = K theta cof(I + G).
               // Buffer layout: corner a, component c at g[(3 a + c) nx + i].
               double *const modulus = g + 24 * nx;
-              expand_codes(cell_codes + row, count, vol_table, modulus);
+              expand_codes(cell_codes + row, count, k.row_interior_cell_codes()[row / nx], vol_table, modulus);
               // Rows of the 8 corners (lower in x; the upper corner of cell i is i + 1) and
               // their forces, as plain pointers so that the loop keeps them in registers.
               const double *x0 = ux + yz[0], *x2 = ux + yz[1], *x4 = ux + yz[2], *x6 = ux + yz[3];

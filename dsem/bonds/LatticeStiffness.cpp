@@ -173,5 +173,31 @@ namespace dsem
         for (double v : t)
           has_cell_tangential_ |= v != 0.0;
       }
+    summarise_rows();
+  }
+
+  void LatticeStiffness::summarise_rows()
+  {
+    const int nx = lattice_.n()[0];
+    const std::size_t n_rows = static_cast<std::size_t>(lattice_.n()[1]) * lattice_.n()[2];
+    const std::size_t n_spheres = lattice_.n_spheres();
+    // The code shared by c[1] ... c[count - 2], or 0.
+    auto interior = [](const std::uint8_t *c, int count) -> std::uint8_t {
+      if (count < 3)
+        return 0;
+      for (int i = 2; i < count - 1; ++i)
+        if (c[i] != c[1])
+          return 0;
+      return c[1];
+    };
+    row_interior_bond_codes_.assign(nd * n_rows, 0);
+    row_interior_cell_codes_.assign(n_rows, 0);
+    for (std::size_t row = 0; row < n_rows; ++row)
+      {
+        for (int d = 0; d < nd; ++d)
+          row_interior_bond_codes_[d * n_rows + row] =
+            interior(bond_codes_.data() + d * n_spheres + row * nx, nx - CubicLattice::directions()[d][0]);
+        row_interior_cell_codes_[row] = interior(cell_codes_.data() + row * nx, nx - 1);
+      }
   }
 } // namespace dsem

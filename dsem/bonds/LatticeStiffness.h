@@ -54,6 +54,12 @@ namespace dsem
 
     const std::vector<std::uint8_t> &bond_codes() const { return bond_codes_; }
     const std::vector<std::uint8_t> &cell_codes() const { return cell_codes_; }
+    // Per lattice row (the spheres of one (y, z) grid line, row = j + n_y k): the code that all
+    // bonds of direction d starting in the row share apart from the row's first and last (on the
+    // x faces), at d n_rows + row, or 0 when they differ; the same for the row's cells. Lets the
+    // row kernel expand a row's stiffness without a lookup per bond.
+    const std::vector<std::uint8_t> &row_interior_bond_codes() const { return row_interior_bond_codes_; }
+    const std::vector<std::uint8_t> &row_interior_cell_codes() const { return row_interior_cell_codes_; }
     const std::vector<double> &normal_table() const { return normal_table_; }
     const std::vector<double> &tangential_table() const { return tangential_table_; }
     const std::vector<double> &volumetric_table() const { return volumetric_table_; }
@@ -68,6 +74,7 @@ namespace dsem
 
   private:
     void encode(const std::vector<double> &kn, const std::vector<double> &ks);
+    void summarise_rows();
 
     const CubicLattice &lattice_;
     SpringConstants interior_;
@@ -76,6 +83,7 @@ namespace dsem
     std::vector<double> normal_scale_, tangential_scale_; // per bond, from scale_bonds (empty = 1)
     std::vector<double> cell_scale_;                      // per cell, from scale_cells (empty = 1)
     std::vector<std::uint8_t> bond_codes_, cell_codes_;
+    std::vector<std::uint8_t> row_interior_bond_codes_, row_interior_cell_codes_;
     std::vector<double> normal_table_, tangential_table_, volumetric_table_;
     std::vector<CellTangential> cell_tangential_table_;
     bool has_bond_tangential_ = false, has_cell_volumetric_ = false, has_cell_tangential_ = false;
