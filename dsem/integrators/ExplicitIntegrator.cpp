@@ -305,30 +305,28 @@ namespace dsem
   {
     const std::size_t n = system_.n_spheres();
     const double dt = dt_;
-    // Drift with v(n+1/2); the old loads' and reactions' half of the trapezoid work.
+    // Drift with v(n+1/2); the old loads' and reactions' half of the trapezoid work. One pass
+    // (one parallel region) for the three components.
+    double *const u[3] = {u_.x.data(), u_.y.data(), u_.z.data()};
+    const double *const v[3] = {v_.x.data(), v_.y.data(), v_.z.data()};
     double work = 0;
-    for (int d = 0; d < 3; ++d)
+    if (has_loads_)
       {
-        double *u = u_.component(d).data();
-        const double *v = v_.component(d).data();
-        const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
-        double w = 0;
-        if (fe)
-          {
-#pragma omp parallel for simd schedule(static) reduction(+ : w)
-            for (std::size_t s = 0; s < n; ++s)
-              {
-                u[s] += dt * v[s];
-                w += 0.5 * fe[s] * dt * v[s];
-              }
-          }
-        else
-          {
+        const double *const fe[3] = {f_ext_.x.data(), f_ext_.y.data(), f_ext_.z.data()};
+#pragma omp parallel for simd schedule(static) reduction(+ : work)
+        for (std::size_t s = 0; s < n; ++s)
+          for (int d = 0; d < 3; ++d)
+            {
+              u[d][s] += dt * v[d][s];
+              work += 0.5 * fe[d][s] * dt * v[d][s];
+            }
+      }
+    else
+      {
 #pragma omp parallel for simd schedule(static)
-            for (std::size_t s = 0; s < n; ++s)
-              u[s] += dt * v[s];
-          }
-        work += w;
+        for (std::size_t s = 0; s < n; ++s)
+          for (int d = 0; d < 3; ++d)
+            u[d][s] += dt * v[d][s];
       }
     const auto &constraints = system_.constraints();
     for (std::size_t c = 0; c < constraints.size(); ++c)
