@@ -2,6 +2,7 @@
 
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
+#include "dsem/base/Stopwatch.h"
 #include "fem/LinearSolver.h"
 
 #include <deal.II/base/mpi.h>
@@ -11,7 +12,6 @@
 #include <deal.II/numerics/data_out.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -23,13 +23,6 @@ namespace fem
 
   namespace
   {
-    using Clock = std::chrono::steady_clock;
-
-    double seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-
     // K^-1 from one MUMPS factorisation, applied at every Lanczos step (ARPACK's "inverse").
     class FactorizedInverse
     {
@@ -89,7 +82,7 @@ namespace fem
     const IndexSet &owned = problem_.locally_owned_dofs();
     const AffineConstraints<double> &constraints = problem_.homogeneous_constraints();
 
-    auto start = Clock::now();
+    dsem::Stopwatch start;
     MatrixType stiffness, minus_geometric;
     problem_.assemble_elastic_stiffness(stiffness, &constraints);
     problem_.assemble_geometric_stiffness(minus_geometric, &constraints);
@@ -100,11 +93,11 @@ namespace fem
         minus_geometric.set(dof, dof, 0.0);
     minus_geometric.compress(VectorOperation::insert);
     minus_geometric *= -1.0;
-    assembly_seconds_ = seconds_since(start);
+    assembly_seconds_ = start.seconds();
 
     const unsigned int n_wanted = settings_.n_modes;
 
-    start = Clock::now();
+    start.restart();
     SolverControl direct_control(1, 0);
     TrilinosWrappers::SolverDirect direct(direct_control,
                                           TrilinosWrappers::SolverDirect::AdditionalData(false, LinearSolver::direct_package()));
@@ -117,7 +110,7 @@ namespace fem
         throw dsem::RunFailure(std::string("linear buckling: the elastic stiffness could not be factorised (do the "
                                            "constraints prevent every rigid-body motion?): ") + e.what());
       }
-    factorization_seconds_ = seconds_since(start);
+    factorization_seconds_ = start.seconds();
 
     // Scale of theta: max_i |K_sigma,ii| / K_ii, the Rayleigh quotients of unit vectors. A theta
     // below 1e-10 of it is round-off around zero (constrained DoFs, or a load in tension), a
@@ -141,7 +134,7 @@ namespace fem
     // (a tension load whose reverse buckles globally at a far lower load than the local
     // compression zones buckle), "largest algebraic" is tried with a restart budget of at most
     // 300; its result is kept when it has more positive theta.
-    start = Clock::now();
+    start.restart();
     const FactorizedInverse inverse(direct);
     using Eigensolver = PArpackSolver<VectorType>;
     const types::global_dof_index n_dofs = problem_.n_dofs();
@@ -216,7 +209,7 @@ namespace fem
             // positive theta beyond those already found.
           }
       }
-    eigensolver_seconds_ = seconds_since(start);
+    eigensolver_seconds_ = start.seconds();
 
     n_nonpositive_ = n_request - n_positive;
     VectorType k_phi(owned, comm), a_phi(owned, comm);

@@ -2,24 +2,16 @@
 
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/Scene.h"
+#include "dsem/base/Stopwatch.h"
 #include "dsem/solvers/DynamicRelaxationSolver.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 namespace dsemfem
 {
-  namespace
-  {
-    double seconds_since(std::chrono::steady_clock::time_point start)
-    {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
-  } // namespace
-
   nlohmann::json CantileverStaticBenchmark::run(unsigned int n_repeats)
   {
     Scene scene;
@@ -42,14 +34,14 @@ namespace dsemfem
     for (unsigned int r = 0; r < n_repeats; ++r)
       {
         u_newton = dsem::VectorField(system.n_spheres());
-        auto start = std::chrono::steady_clock::now();
+        dsem::Stopwatch start;
         newton_iterations = dsem::StaticNewtonSolver(system).solve(1.0, u_newton).iterations;
-        newton_times.push_back(seconds_since(start));
+        newton_times.push_back(start.seconds());
 
-        start = std::chrono::steady_clock::now();
+        start.restart();
         dsem::DynamicRelaxationSolver relaxation(system, 0.9 * system.time_step_bound());
         relaxation_steps = relaxation.solve(1.0).steps;
-        relaxation_times.push_back(seconds_since(start));
+        relaxation_times.push_back(start.seconds());
         const dsem::VectorField &u = relaxation.integrator().displacement();
         double largest = 0;
         difference = 0;

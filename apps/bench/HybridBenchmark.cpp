@@ -7,10 +7,10 @@
 #include "coupling/HybridDynamics.h"
 #include "coupling/HybridProblem.h"
 #include "coupling/HybridStaticSolver.h"
+#include "dsem/base/Stopwatch.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -18,12 +18,6 @@ namespace dsemfem
 {
   namespace
   {
-    using Clock = std::chrono::steady_clock;
-    double seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-
     const std::string plate_scene = std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/hybrid_clamped_plate.prm";
 
     nlohmann::json static_comparison(unsigned int n_repeats)
@@ -43,21 +37,21 @@ namespace dsemfem
       double worst = 0, centre_hybrid = 0, centre_full = 0;
       for (unsigned int r = 0; r < n_repeats; ++r)
         {
-          auto start = Clock::now();
+          dsem::Stopwatch start;
           coupling::HybridProblem problem(hybrid_scene.model(), FemSection::parse(hybrid_scene.prm()),
                                           DsemSection::parse(hybrid_scene.prm()),
                                           CouplingSection::parse(hybrid_scene.prm()), MPI_COMM_WORLD);
           coupling::HybridStaticSolver solver(problem, coupling::HybridStaticSolver::Lattice::nonlinear);
-          const double setup = seconds_since(start);
+          const double setup = start.seconds();
           solver.solve(1.0);
-          hybrid_times.push_back(seconds_since(start));
+          hybrid_times.push_back(start.seconds());
           std::printf("  hybrid: set-up and factorisation %.2f s, solve %.2f s\n", setup, hybrid_times.back() - setup);
 
-          start = Clock::now();
+          start.restart();
           dsem::DsemSystem system(dsem_scene.model(), DsemSection::parse(dsem_scene.prm()));
           dsem::VectorField u(system.n_spheres());
           dsem::StaticNewtonSolver(system).solve(1.0, u);
-          dsem_times.push_back(seconds_since(start));
+          dsem_times.push_back(start.seconds());
 
           // The patch core's spheres against the full lattice's spheres at the same places.
           const auto &hl = problem.dsem().lattice();
@@ -147,7 +141,7 @@ namespace dsemfem
                 }
               const std::size_t n_s = problem.dsem().n_spheres();
               dynamics.set_initial_state(u, v, dsem::VectorField(n_s), dsem::VectorField(n_s));
-              const auto start = Clock::now();
+              const dsem::Stopwatch start;
               double E0 = -1;
               energy_error = 0;
               history.clear();
@@ -162,7 +156,7 @@ namespace dsemfem
                   if ((k + 1) * m % 5 == 0)
                     history.push_back(problem.dsem_displacement().x[centre]);
                 }
-              times.push_back(seconds_since(start));
+              times.push_back(start.seconds());
             }
           if (m == 1)
             reference = history;

@@ -11,6 +11,7 @@
 //   $ build/bin/fem_benchmarks cantilever
 //   cantilever: narrow beam, root = symmetry plane, tip moved 8 mm
 //     mesh 20x1x4   P/Pc = 1.0247  ...
+#include "dsem/base/Stopwatch.h"
 #include "dsem/model/Model.h"
 #include "fem/ExplicitDynamics.h"
 #include "fem/FemPostProcessor.h"
@@ -24,7 +25,6 @@
 
 #include <algorithm>
 #include <cstdarg>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -39,12 +39,7 @@ namespace
   using dealii::Point;
   using fem::FemSettings;
   using fem::SolidMechanicsProblem;
-  using Clock = std::chrono::steady_clock;
 
-  double seconds_since(Clock::time_point start)
-  {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-  }
 
   // ---- models (the same as the tests build) -----------------------------------------------------
 
@@ -144,7 +139,7 @@ namespace
     // The issue-10 plate: clamped 120 x 6 mm at 1 MPa, full model, and its section x = a/4.
     for (const unsigned int n : {12u, 24u, 48u})
       {
-        const auto start = Clock::now();
+        const dsem::Stopwatch start;
         const dsem::Model m = plate(0.12, 0.006, 1e6, true, false);
         SolidMechanicsProblem p(m, mesh(n, n, 2), MPI_COMM_WORLD);
         p.setup();
@@ -156,10 +151,10 @@ namespace
         const double nodal = post.plane_on_cell_faces(0, 0.03) ? post.section_force_from_nodal_forces(0, 0.03)[2] : NAN;
         const double ratio = w / (0.00126 * 1e6 * std::pow(0.12, 4) / rigidity(0.006));
         print("  clamped a/t = 20, full %-9s %7u DoFs  w/w_K = %.5f  section x = a/4: quadrature %.1f N, nodal %.1f N  (%.1f s)\n",
-              mesh_name(mesh(n, n, 2)).c_str(), p.n_dofs(), ratio, quadrature, nodal, seconds_since(start));
+              mesh_name(mesh(n, n, 2)).c_str(), p.n_dofs(), ratio, quadrature, nodal, start.seconds());
         out.push_back({{"case", "clamped a/t=20 full"}, {"mesh", mesh_name(mesh(n, n, 2))}, {"dofs", p.n_dofs()},
                        {"w_over_kirchhoff", ratio}, {"section_quadrature_N", quadrature}, {"section_nodal_N", nodal},
-                       {"time_s", seconds_since(start)}});
+                       {"time_s", start.seconds()}});
       }
     // Thin clamped plates against 0.00126 q a^4 / D, simply supported against Navier + shear.
     struct Case
@@ -171,7 +166,7 @@ namespace
     for (const Case &c : {Case{0.0024, true, {16, 24, 48}}, Case{0.0012, true, {16, 24, 48}}, Case{0.006, false, {8, 16, 32}}})
       for (const unsigned int n : c.n)
         {
-          const auto start = Clock::now();
+          const dsem::Stopwatch start;
           const double q = 1e4;
           const dsem::Model m = plate(0.12, c.t, q, c.clamped, true);
           SolidMechanicsProblem p(m, mesh(n, n, 2), MPI_COMM_WORLD);
@@ -182,13 +177,13 @@ namespace
             c.clamped ? 0.00126 * q * std::pow(0.12, 4) / rigidity(c.t) : navier_with_shear(0.12, c.t, q);
           print("  %s a/t = %3.0f, quarter %-9s %7u DoFs  w/w_ref = %.5f  (%s, %.1f s)\n",
                 c.clamped ? "clamped" : "simply supported", 0.12 / c.t, mesh_name(mesh(n, n, 2)).c_str(), p.n_dofs(),
-                w / reference, c.clamped ? "0.00126 q a^4/D" : "Navier + Mindlin", seconds_since(start));
+                w / reference, c.clamped ? "0.00126 q a^4/D" : "Navier + Mindlin", start.seconds());
           out.push_back({{"case", std::string(c.clamped ? "clamped" : "simply supported") + " a/t=" +
                                     std::to_string(int(std::lround(0.12 / c.t))) + " quarter"},
                          {"mesh", mesh_name(mesh(n, n, 2))},
                          {"dofs", p.n_dofs()},
                          {"w_over_reference", w / reference},
-                         {"time_s", seconds_since(start)}});
+                         {"time_s", start.seconds()}});
         }
     return out;
   }
@@ -210,7 +205,7 @@ namespace
                                   {0.01, true, true, 1, 40, 4, 8},    {0.01, true, false, 1, 40, 4, 8}};
     for (const Case &c : cases)
       {
-        const auto start = Clock::now();
+        const dsem::Stopwatch start;
         const double L = 0.1, h = 0.01;
         dsem::Model m = steel();
         m.material.plasticity = dsem::PlasticityModel::j2;
@@ -249,7 +244,7 @@ namespace
         print("  b = %.4f m, %s root, Q%u%s %-8s P/Pc = %.4f (last step %+.2e), %u Newton iterations (%.1f s)\n", c.b,
               c.symmetric_root ? "symmetry-plane" : "fully fixed", c.degree, c.b_bar ? " B-bar" : "      ",
               mesh_name(s).c_str(), load / collapse, load / previous - 1, solver.total_newton_iterations(),
-              seconds_since(start));
+              start.seconds());
         out.push_back({{"b", c.b},
                        {"symmetric_root", c.symmetric_root},
                        {"degree", c.degree},
@@ -257,7 +252,7 @@ namespace
                        {"mesh", mesh_name(s)},
                        {"load_over_collapse", load / collapse},
                        {"newton_iterations", solver.total_newton_iterations()},
-                       {"time_s", seconds_since(start)}});
+                       {"time_s", start.seconds()}});
       }
     return out;
   }
@@ -281,9 +276,9 @@ namespace
         SolidMechanicsProblem::VectorType f_ext, f_int(p.locally_owned_dofs(), MPI_COMM_WORLD);
         SolidMechanicsProblem::VectorType u(p.locally_owned_dofs(), p.locally_relevant_dofs(), MPI_COMM_WORLD);
         p.external_force(1.0, f_ext);
-        auto start = Clock::now();
+        dsem::Stopwatch start;
         p.assemble_system(u, f_ext, p.homogeneous_constraints(), f_int);
-        const double assembly = seconds_since(start);
+        const double assembly = start.seconds();
         nlohmann::json entry{{"a_over_t", 0.12 / c.t}, {"mesh", mesh_name(s)}, {"dofs", p.n_dofs()},
                              {"cells", p.triangulation().n_global_active_cells()}, {"assembly_s", assembly}};
         print("  a/t = %3.0f %-9s %7u DoFs: tangent assembly %.2f s (%.0f us per cell)", 0.12 / c.t,
@@ -296,9 +291,9 @@ namespace
             q.setup();
             fem::LinearSolver solver(q, variant != 2);
             SolidMechanicsProblem::VectorType x(p.locally_owned_dofs(), MPI_COMM_WORLD);
-            start = Clock::now();
+            start.restart();
             solver.solve(p.system_matrix(), x, p.system_rhs());
-            const double time = seconds_since(start);
+            const double time = start.seconds();
             const char *name = variant == 0 ? "direct" : variant == 1 ? "cg-amg" : "cg-amg-translations";
             print(", %s %.2f s", name, time);
             if (variant > 0)
@@ -336,10 +331,10 @@ namespace
           fem::ExplicitDynamics dynamics(p, 0.0);
           dynamics.initialize();
           const unsigned int n_steps = 2000;
-          const auto start = Clock::now();
+          const dsem::Stopwatch start;
           for (unsigned int k = 0; k < n_steps; ++k)
             dynamics.advance();
-          const double per_step = seconds_since(start) / n_steps;
+          const double per_step = start.seconds() / n_steps;
           print("  %s %-8s %6u DoFs: dt = %.3e s (limit %.3e), %.1f us per step, %.2f M DoF-steps/s\n",
                 plastic ? "J2     " : "elastic", mesh_name(s).c_str(), p.n_dofs(), dynamics.time_step(),
                 dynamics.critical_time_step(), 1e6 * per_step, p.n_dofs() / per_step / 1e6);

@@ -2,25 +2,18 @@
 
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/Scene.h"
+#include "dsem/base/Stopwatch.h"
 #include "dsem/io/LatticeProbe.h"
 #include "dsem/io/XdmfPointWriter.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
-#include <chrono>
 #include <cmath>
 
 namespace dsemfem
 {
-  using Clock = std::chrono::steady_clock;
-
   namespace
   {
-    double seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-
     // Positions along `axis` of the lattice's sphere planes.
     std::vector<double> plane_positions(const dsem::CubicLattice &lattice, int axis)
     {
@@ -34,9 +27,9 @@ namespace dsemfem
   DsemPlateSolver::DsemPlateSolver(const Scene &scene, const PlateBendingBenchmark &benchmark)
     : benchmark_(benchmark)
   {
-    const auto start = Clock::now();
+    const dsem::Stopwatch start;
     system_ = std::make_unique<dsem::DsemSystem>(scene.model(), DsemSection::parse(scene.prm()));
-    setup_seconds_ = seconds_since(start);
+    setup_seconds_ = start.seconds();
   }
 
   DsemPlateSolver::~DsemPlateSolver() = default;

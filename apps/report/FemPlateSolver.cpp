@@ -4,36 +4,27 @@
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
+#include "dsem/base/Stopwatch.h"
 #include "fem/FemPostProcessor.h"
 #include "fem/RegionSelection.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
 
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
 namespace dsemfem
 {
-  using Clock = std::chrono::steady_clock;
-
   struct FemPlateSolver::Saved
   {
     fem::SolidMechanicsProblem::VectorType solution;
   };
 
-  namespace
-  {
-    double seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-  } // namespace
 
   FemPlateSolver::FemPlateSolver(const Scene &scene, const PlateBendingBenchmark &benchmark, bool quarter)
     : benchmark_(benchmark), quarter_(quarter)
   {
-    const auto start = Clock::now();
+    const dsem::Stopwatch start;
     settings_ = FemSection::parse(scene.prm(), scene.file_name());
     if (!settings_.mesh_file.empty() || settings_.mesh_distortion != 0)
       throw dsem::InputError("FEM/mesh file", settings_.mesh_file,
@@ -42,7 +33,7 @@ namespace dsemfem
     problem_ = std::make_unique<fem::SolidMechanicsProblem>(scene.model(), settings_, MPI_COMM_WORLD);
     problem_->setup();
     post_ = std::make_unique<fem::FemPostProcessor>(*problem_);
-    setup_seconds_ = seconds_since(start);
+    setup_seconds_ = start.seconds();
   }
 
   FemPlateSolver::~FemPlateSolver() = default;

@@ -7,26 +7,16 @@
 #include "coupling/HybridProblem.h"
 #include "coupling/HybridStaticSolver.h"
 #include "dsem/base/InputError.h"
+#include "dsem/base/Stopwatch.h"
 #include "dsem/io/LatticeProbe.h"
 #include "fem/FemPostProcessor.h"
 #include "fem/RegionSelection.h"
 
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
 namespace dsemfem
 {
-  using Clock = std::chrono::steady_clock;
-
-  namespace
-  {
-    double seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-  } // namespace
-
   std::vector<std::string> HybridPlateSolver::overrides(const PlateBendingBenchmark &b, double patch_fraction,
                                                         unsigned int n_cells, unsigned int layers)
   {
@@ -61,7 +51,7 @@ namespace dsemfem
   HybridPlateSolver::HybridPlateSolver(const Scene &scene, const PlateBendingBenchmark &benchmark)
     : benchmark_(benchmark)
   {
-    const auto start = Clock::now();
+    const dsem::Stopwatch start;
     const fem::FemSettings fem_settings = FemSection::parse(scene.prm(), scene.file_name());
     const dsem::DsemSettings dsem_settings = DsemSection::parse(scene.prm());
     const coupling::CouplingSettings settings = CouplingSection::parse(scene.prm());
@@ -70,7 +60,7 @@ namespace dsemfem
     solver_ = std::make_unique<coupling::HybridStaticSolver>(
       *problem_, settings.linearised_lattice ? coupling::HybridStaticSolver::Lattice::linearised
                                              : coupling::HybridStaticSolver::Lattice::nonlinear);
-    setup_seconds_ = seconds_since(start);
+    setup_seconds_ = start.seconds();
   }
 
   HybridPlateSolver::~HybridPlateSolver() = default;

@@ -11,11 +11,11 @@
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
+#include "dsem/base/Stopwatch.h"
 #include "dsem/io/AtomicFile.h"
 #include "dsem/io/RunFolder.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -25,8 +25,6 @@
 
 namespace dsemfem
 {
-  using Clock = std::chrono::steady_clock;
-
   namespace
   {
     constexpr unsigned int fem_line_points = 121; // per line of the FEM's own profiles
@@ -321,7 +319,7 @@ namespace dsemfem
 
   nlohmann::json PlateBendingReport::produce(dsem::RunFolder &folder, const PlateBendingBenchmark &benchmark) const
   {
-    const auto report_start = Clock::now();
+    const dsem::Stopwatch report_start;
     const std::filesystem::path fields_directory = folder.path("fields");
     std::filesystem::create_directories(fields_directory);
     if (fem_quarter_)
@@ -421,7 +419,7 @@ namespace dsemfem
     // and solves; a failed or refused run is recorded in r, not fatal. Then r is compared with
     // the reference and kept.
     auto run_lattice_method = [&](RunRecord &r, const std::string &name, auto &solver, auto &&build_and_solve) {
-      const auto start = Clock::now();
+      const dsem::Stopwatch start;
       try
         {
           build_and_solve();
@@ -439,7 +437,7 @@ namespace dsemfem
           folder.message(name + " refused: " + r.failure);
         }
       r.time_s = solver ? solver->setup_seconds() + solver->solve_seconds()
-                        : std::chrono::duration<double>(Clock::now() - start).count();
+                        : start.seconds();
       if (solver)
         {
           r.measurements = solver->measurements();
@@ -574,7 +572,7 @@ namespace dsemfem
     nlohmann::json loads = nlohmann::json::array();
     for (const double p : benchmark.pressures())
       loads.push_back(p / 1e6);
-    const double elapsed = std::chrono::duration<double>(Clock::now() - report_start).count();
+    const double elapsed = report_start.seconds();
     nlohmann::json report{
       {"benchmark", "plate-bending"},
       {"scene", options_.scene_file},
