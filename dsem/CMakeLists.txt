@@ -38,6 +38,9 @@ add_library(dsem
   io/DsemOutput.cpp
   io/LatticeProbe.cpp
   lattice/CubicLattice.cpp
+  parallel/DistributedExplicitSolver.cpp
+  parallel/SlabDecomposition.cpp
+  parallel/SlabLattice.cpp
   plasticity/J2ReturnMapping.cpp
   plasticity/SpherePlasticity.cpp
   solvers/DynamicRelaxationSolver.cpp

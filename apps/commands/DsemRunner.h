@@ -1,4 +1,6 @@
-// Runs a scene with modules = dsem: the whole body as a sphere lattice.
+// Runs a scene with modules = dsem: the whole body as a sphere lattice. Under mpirun with several
+// ranks an explicit dynamic scene runs decomposed into slabs (dsem::DistributedExplicitSolver);
+// scenes with features that are not distributed are refused before anything is written.
 #pragma once
 
 #include "apps/commands/SceneRunner.h"
@@ -8,6 +10,7 @@
 namespace dsem
 {
   class DsemSimulation;
+  class DistributedExplicitSolver;
 }
 
 namespace dsemfem
@@ -25,6 +28,8 @@ namespace dsemfem
 
   private:
     explicit DsemRunner(std::unique_ptr<dsem::DsemSimulation> simulation);
+    explicit DsemRunner(std::unique_ptr<dsem::DistributedExplicitSolver> distributed);
     std::unique_ptr<dsem::DsemSimulation> simulation_;
+    std::unique_ptr<dsem::DistributedExplicitSolver> distributed_;
   };
 } // namespace dsemfem

@@ -54,28 +54,28 @@ namespace dsem
     build_loads();
   }
 
-  void DsemSystem::build_lattice()
+  DsemSystem::LatticeGrid DsemSystem::lattice_grid(const Model &model, const DsemSettings &settings)
   {
-    const Geometry &g = model_.geometry;
-    const bool centres = settings_.convention == GeometryConvention::centres;
-    double L = 2 * settings_.sphere_radius;
-    if (settings_.layers > 0)
+    const Geometry &g = model.geometry;
+    const bool centres = settings.convention == GeometryConvention::centres;
+    double L = 2 * settings.sphere_radius;
+    if (settings.layers > 0)
       {
-        if (centres && settings_.layers < 2)
-          throw InputError("DSEM/layers", std::to_string(settings_.layers),
+        if (centres && settings.layers < 2)
+          throw InputError("DSEM/layers", std::to_string(settings.layers),
                            "at least 2 (fewer than 2 spheres across the thickness)");
-        L = centres ? g.size[2] / (settings_.layers - 1) : g.size[2] / settings_.layers;
+        L = centres ? g.size[2] / (settings.layers - 1) : g.size[2] / settings.layers;
       }
     if (!(L > 0) || !std::isfinite(L))
-      throw InputError("DSEM/sphere radius", text(settings_.sphere_radius), "(0, inf)");
-    CubicLattice::Index3 n;
+      throw InputError("DSEM/sphere radius", text(settings.sphere_radius), "(0, inf)");
+    LatticeGrid grid;
     const char *axis = "xyz";
     for (int d = 0; d < 3; ++d)
       {
         const double cells = g.size[d] / L;
         const long count = std::lround(cells) + (centres ? 1 : 0);
-        const std::string parameter = settings_.layers > 0 ? "DSEM/layers" : "DSEM/sphere radius";
-        const std::string value = settings_.layers > 0 ? std::to_string(settings_.layers) : text(settings_.sphere_radius);
+        const std::string parameter = settings.layers > 0 ? "DSEM/layers" : "DSEM/sphere radius";
+        const std::string value = settings.layers > 0 ? std::to_string(settings.layers) : text(settings.sphere_radius);
         if (count < 2)
           throw InputError(parameter, value,
                            std::string("a resolution with at least 2 spheres across ") + axis[d] + " (the body is " +
@@ -86,11 +86,19 @@ namespace dsem
                              text(cells) + " is not a whole number");
         if (count > std::numeric_limits<int>::max() / 4)
           throw InputError(parameter, value, "a resolution with fewer than 5e8 spheres per direction");
-        n[d] = static_cast<int>(count);
+        grid.n[d] = static_cast<int>(count);
       }
     const double shift = centres ? 0.0 : 0.5 * L;
-    lattice_ = std::make_unique<CubicLattice>(
-      n, L, CubicLattice::Point{{g.origin[0] + shift, g.origin[1] + shift, g.origin[2] + shift}}, settings_.convention);
+    grid.spacing = L;
+    grid.first_centre = {{g.origin[0] + shift, g.origin[1] + shift, g.origin[2] + shift}};
+    return grid;
+  }
+
+  void DsemSystem::build_lattice()
+  {
+    const LatticeGrid grid = lattice_grid(model_, settings_);
+    const double L = grid.spacing;
+    lattice_ = std::make_unique<CubicLattice>(grid.n, L, grid.first_centre, settings_.convention);
     // Bonds never cross a crack (nor what the caller's filter excludes).
     const std::vector<Crack> &cracks = model_.geometry.cracks;
     const CubicLattice &lat = *lattice_;

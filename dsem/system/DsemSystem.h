@@ -37,6 +37,16 @@ namespace dsem
     DsemSystem(const DsemSystem &) = delete; // constraints point into model_
     DsemSystem &operator=(const DsemSystem &) = delete;
 
+    // The scene's lattice without building it (spheres per direction, spacing, centre of sphere
+    // (0, 0, 0)): what a slab of it on one MPI rank needs. Throws dsem::InputError.
+    struct LatticeGrid
+    {
+      CubicLattice::Index3 n{{0, 0, 0}};
+      double spacing = 0;
+      CubicLattice::Point first_centre{{0, 0, 0}};
+    };
+    static LatticeGrid lattice_grid(const Model &model, const DsemSettings &settings);
+
     const Model &model() const { return model_; }
     const DsemSettings &settings() const { return settings_; }
     const CubicLattice &lattice() const { return *lattice_; }

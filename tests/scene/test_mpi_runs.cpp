@@ -1,25 +1,31 @@
 // dsemfem under mpirun: an FEM scene on two ranks writes one run folder (rank 0 alone writes the
 // log, the resolved scene and the summary; the fields are collective) with the one-rank result;
-// a DSEM scene, which runs threaded on one rank, is refused with exit code 2 and one message.
+// an explicit DSEM scene runs decomposed into slabs and gives the one-rank result to 1e-12; DSEM
+// features that are not distributed are refused with exit code 2 and one message.
 #include "CommandRunner.h"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 
 namespace
 {
-  dsemfem_test::CommandResult run_on_two_ranks(const std::string &arguments)
+  dsemfem_test::CommandResult run_on_ranks(int ranks, const std::string &arguments)
   {
     const std::string command = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
                                 "OMPI_MCA_rmaps_base_oversubscribe=1 OMP_NUM_THREADS=1 " +
-                                std::string(MPIEXEC_EXECUTABLE) + " -np 2 " + std::string(DSEMFEM_BINARY) + " " +
-                                arguments + " 2>&1";
+                                std::string(MPIEXEC_EXECUTABLE) + " -np " + std::to_string(ranks) + " " +
+                                std::string(DSEMFEM_BINARY) + " " + arguments + " 2>&1";
     FILE *pipe = popen(command.c_str(), "r");
     std::string output;
     char buffer[4096];
@@ -28,6 +34,8 @@ namespace
     const int status = pipe ? pclose(pipe) : -1;
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
   }
+
+  dsemfem_test::CommandResult run_on_two_ranks(const std::string &arguments) { return run_on_ranks(2, arguments); }
 
   std::size_t count(const std::string &text, const std::string &what)
   {
@@ -43,6 +51,131 @@ namespace
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
+  }
+
+  // history.csv as rows of numbers (header dropped).
+  std::vector<std::vector<double>> read_history(const fs::path &file)
+  {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line))
+      {
+        std::vector<double> row;
+        std::stringstream cells(line);
+        std::string cell;
+        while (std::getline(cells, cell, ','))
+          row.push_back(std::stod(cell));
+        rows.push_back(row);
+      }
+    return rows;
+  }
+
+  // A dataset of fields.h5 (doubles).
+  std::vector<double> read_dataset(const fs::path &file, const std::string &path)
+  {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+      return {};
+    std::vector<double> values;
+    if (H5Lexists(f, path.substr(0, path.rfind('/')).c_str(), H5P_DEFAULT) > 0 && H5Lexists(f, path.c_str(), H5P_DEFAULT) > 0)
+      {
+        const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+        const hid_t space = H5Dget_space(d);
+        values.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+        H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+        H5Sclose(space);
+        H5Dclose(d);
+      }
+    H5Fclose(f);
+    return values;
+  }
+
+  // Largest difference of two equally shaped tables, column by column relative to the column's
+  // largest magnitude (a column that is zero throughout must be zero in both).
+  double history_difference(const std::vector<std::vector<double>> &a, const std::vector<std::vector<double>> &b)
+  {
+    if (a.size() != b.size() || a.empty() || a[0].size() != b[0].size())
+      return INFINITY;
+    double worst = 0;
+    for (std::size_t c = 0; c < a[0].size(); ++c)
+      {
+        double scale = 0, difference = 0;
+        for (std::size_t r = 0; r < a.size(); ++r)
+          {
+            if (a[r].size() != a[0].size() || b[r].size() != a[0].size())
+              return INFINITY;
+            scale = std::max({scale, std::abs(a[r][c]), std::abs(b[r][c])});
+            difference = std::max(difference, std::abs(a[r][c] - b[r][c]));
+          }
+        worst = std::max(worst, scale > 0 ? difference / scale : difference);
+      }
+    return worst;
+  }
+
+  double field_difference(const std::vector<double> &a, const std::vector<double> &b)
+  {
+    if (a.size() != b.size() || a.empty())
+      return INFINITY;
+    double scale = 0, difference = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      scale = std::max({scale, std::abs(a[i]), std::abs(b[i])}), difference = std::max(difference, std::abs(a[i] - b[i]));
+    return scale > 0 ? difference / scale : difference;
+  }
+
+  // One-rank run (no mpirun) against a run on `ranks` ranks of the same scene: history, final
+  // fields and summary energies; prints the measured differences.
+  void expect_ranks_equal_one_rank(int ranks, const std::string &label, const std::string &options)
+  {
+    const fs::path one = fs::temp_directory_path() / ("dsemfem_mpi_dsem_one_" + label),
+                   many = fs::temp_directory_path() / ("dsemfem_mpi_dsem_" + std::to_string(ranks) + "_" + label);
+    const std::string scene = dsemfem_test::scene_path("bar_waves_mpi.prm");
+    auto r = dsemfem_test::run_dsemfem("run " + scene + " " + options + " --force --quiet --out " + one.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run_on_ranks(ranks, "run " + scene + " " + options + " --force --quiet --out " + many.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto s1 = nlohmann::json::parse(read(one / "summary.json")), s2 = nlohmann::json::parse(read(many / "summary.json"));
+    ASSERT_EQ(s2["dsem"]["mpi"]["ranks"], ranks);
+    EXPECT_EQ(s1["n_steps"], s2["n_steps"]);
+    EXPECT_GT(s1["n_steps"].get<int>(), 100);
+    EXPECT_EQ(s1["time_step_used"].get<double>(), s2["time_step_used"].get<double>());
+    EXPECT_EQ(s1["dsem"]["n_bonds"], s2["dsem"]["n_bonds"]);
+    EXPECT_EQ(s1["dsem"]["n_cells"], s2["dsem"]["n_cells"]);
+    EXPECT_EQ(s1["dsem"]["class_counts"], s2["dsem"]["class_counts"]);
+    const double history = history_difference(read_history(one / "history.csv"), read_history(many / "history.csv"));
+    // The last field snapshot (the end state).
+    std::string last;
+    for (int step = 0; step < 1000; ++step)
+      {
+        char group[32];
+        std::snprintf(group, sizeof group, "/step_%06d", step);
+        if (read_dataset(one / "fields.h5", std::string(group) + "/displacement").empty())
+          break;
+        last = group;
+      }
+    ASSERT_FALSE(last.empty());
+    double fields = 0;
+    for (const char *name : {"/displacement", "/velocity", "/force", "/stress"})
+      {
+        const auto a = read_dataset(one / "fields.h5", last + name), b = read_dataset(many / "fields.h5", last + name);
+        fields = std::max(fields, field_difference(a, b));
+      }
+    double energies = 0;
+    for (const char *e : {"kinetic", "strain", "external_work", "peak_strain"})
+      {
+        const double a = s1["energies"][e], b = s2["energies"][e];
+        energies = std::max(energies, std::abs(a - b) / std::max(std::abs(a), 1e-300));
+      }
+    std::cout << "[ measured ] " << label << ", " << ranks << " ranks against 1: history.csv " << history
+              << ", fields at " << last << " " << fields << ", summary energies " << energies << " (relative)"
+              << std::endl;
+    EXPECT_LE(history, 1e-12);
+    EXPECT_LE(fields, 1e-12);
+    EXPECT_LE(energies, 1e-12);
+    // The run moved: waves crossed the cut (the probe at mid-length sees them).
+    EXPECT_GT(std::abs(s1["probes"]["cut"][2].get<double>()), 0.0);
+    EXPECT_GT(s1["energies"]["strain"].get<double>(), 0.0);
   }
 } // namespace
 
@@ -65,7 +198,7 @@ TEST(MpiRuns, FemSceneOnTwoRanksWritesOneRunFolderWithTheOneRankResult)
   EXPECT_EQ(nlohmann::json::parse(read(two / "summary.json"))["fem"]["mpi_ranks"], 2);
 }
 
-TEST(MpiRuns, DsemSceneOnTwoRanksIsRefusedOnce)
+TEST(MpiRuns, DsemStaticSceneOnTwoRanksIsRefusedOnce)
 {
   const fs::path out = fs::temp_directory_path() / "dsemfem_mpi_dsem";
   fs::remove_all(out);
@@ -74,4 +207,68 @@ TEST(MpiRuns, DsemSceneOnTwoRanksIsRefusedOnce)
   EXPECT_EQ(count(r.output, "dsemfem: error"), 1u) << r.output;
   EXPECT_NE(r.output.find("mpirun -np"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(MpiRuns, DsemDynamicSceneOnTwoRanksEqualsOneRank)
+{
+  // Objective springs at nu = 0.3 (volumetric cells), undamped: the scene as it is.
+  expect_ranks_equal_one_rank(2, "objective_nu03", "");
+}
+
+TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
+{
+  // Tangential cell terms (nu = 0.2) with Rayleigh damping; classic springs, uniform rule, Cundall.
+  expect_ranks_equal_one_rank(2, "objective_nu02_rayleigh",
+                              "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/Dynamics/damping = rayleigh' "
+                              "--set 'DSEM/Dynamics/rayleigh alpha = 2e4' --set 'DSEM/Dynamics/rayleigh beta = 2e-9'");
+  expect_ranks_equal_one_rank(2, "classic_uniform_cundall",
+                              "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/stiffness model = classic' "
+                              "--set 'DSEM/boundary rule = uniform' --set 'DSEM/Dynamics/damping = cundall' "
+                              "--set 'DSEM/Dynamics/cundall alpha = 0.1'");
+}
+
+TEST(MpiRuns, DsemDynamicSceneOnThreeRanksAndAlongYEqualsOneRank)
+{
+  // A middle rank with two neighbours; and a bar along y (slabs of y planes, not contiguous in
+  // memory).
+  expect_ranks_equal_one_rank(3, "objective_nu03", "");
+  expect_ranks_equal_one_rank(2, "along_y",
+                              "--set 'Geometry/size = 0.004, 0.05, 0.034' "
+                              "--set 'Initial conditions/velocity = box(0, 0.01, 0, 0.004, 0.02, 0.034) : 0.01, 0, -0.02' "
+                              "--set 'Boundary conditions/constraints = y+ : fixed; x+ : displacement x = 2e-8*sin(2e6*t)' "
+                              "--set 'Loads/pressure = y- : 50e6*min(t/2e-6, 1)' "
+                              "--set 'Loads/forces = box(0, 0.024, 0, 0.004, 0.026, 0.034) : 0, 0, 200*(t < 4e-6)' "
+                              "--set 'Output/probes = loaded : y-; cut : box(0, 0.025, 0, 0.004, 0.025, 0.034); "
+                              "corner : point(0.004, 0.026, 0.034)' --set 'Output/reactions = clamp : y+; shaker : x+'");
+}
+
+TEST(MpiRuns, DsemFeaturesThatRunOnOneRankOnlyAreRefusedOnTwoRanks)
+{
+  const fs::path out = fs::temp_directory_path() / "dsemfem_mpi_dsem_refused";
+  const std::string scene = dsemfem_test::scene_path("bar_waves_mpi.prm");
+  const std::vector<std::pair<std::string, std::string>> cases{
+    {"--set 'Analysis/type = static'", "Analysis/type"},
+    {"--set 'Material/plasticity = j2'", "Material/plasticity"},
+    {"--set 'DSEM/Fracture/critical stretch = 0.01'", "DSEM/Fracture/critical stretch"},
+    {"--set 'DSEM/Contact/enabled = true'", "DSEM/Contact/enabled"},
+    {"--set 'DSEM/boundary rule = seed'", "DSEM/boundary rule"},
+    {"--set 'Geometry/cracks = slit(0.002, 0.003, 0.005, 0.003)'", "Geometry/cracks"},
+    {"--set 'Material/stiffness regions = box(0, 0, 0, 0.007, 0.006, 0.01) : 2'", "Material/stiffness regions"},
+    {"--set 'DSEM/Dynamics/damping = adaptive'", "DSEM/Dynamics/damping"},
+    {"--restart " + (fs::temp_directory_path() / "no_such_checkpoint.h5").string(), "--restart"}};
+  for (const auto &[options, parameter] : cases)
+    {
+      fs::remove_all(out);
+      const auto r = run_on_two_ranks("run " + scene + " " + options + " --out " + out.string());
+      EXPECT_EQ(r.exit_code, 2) << options << "\n" << r.output;
+      EXPECT_EQ(count(r.output, "dsemfem: error"), 1u) << r.output;
+      EXPECT_NE(r.output.find(parameter), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("one MPI rank only"), std::string::npos) << r.output;
+      EXPECT_FALSE(fs::exists(out)) << options;
+    }
+  // More ranks than lattice planes along the longest axis.
+  fs::remove_all(out);
+  const auto r = run_on_ranks(3, "run " + scene + " --set 'Geometry/size = 0.001, 0.001, 0.001' --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("MPI ranks (mpirun -np)"), std::string::npos) << r.output;
 }
