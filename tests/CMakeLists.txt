@@ -26,6 +26,7 @@ add_executable(test_dsem
   dsem/test_boundary_rules.cpp
   dsem/test_probe.cpp
   dsem/test_slab_decomposition.cpp
+  dsem/test_distributed_explicit.cpp
 )
 target_link_libraries(test_dsem PRIVATE dsem GTest::gtest_main)
 gtest_discover_tests(test_dsem DISCOVERY_TIMEOUT 60)
