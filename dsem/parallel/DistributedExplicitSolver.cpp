@@ -259,7 +259,13 @@ namespace dsem
     owned_flags_.assign(n, 0);
     for (std::size_t s = 0; s < n; ++s)
       if (dec.is_owned(s))
-        owned_.push_back(s), owned_flags_[s] = 1;
+        {
+          if (owned_ranges_.empty() || owned_ranges_.back().second != s)
+            owned_ranges_.emplace_back(s, s + 1);
+          else
+            ++owned_ranges_.back().second;
+          owned_.push_back(s), owned_flags_[s] = 1;
+        }
     build_masses();
     build_constraints();
     build_loads();
@@ -643,38 +649,39 @@ namespace dsem
         const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
         const double *fo = keeps_old_force_ ? f_int_old_.component(d).data() : nullptr;
         double diss = 0, ke = 0, kes = 0, w = 0;
-        for (std::size_t s : owned_)
-          {
-            const double v_minus = v[s];
-            const double external = fe ? fe[s] : 0.0;
-            double F = fi[s] + external;
-            double v_plus;
-            const bool fixed = constrained_[3 * s + d] != 0;
-            if constexpr (damping == Damping::none)
-              v_plus = v_minus + dt * F * inv_mass_[s];
-            else if constexpr (damping == Damping::rayleigh)
-              {
-                const double f_beta = fo ? beta * (fi[s] - fo[s]) / dt : 0.0;
-                F += f_beta;
-                v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_mass_[s]) / (1 + 0.5 * alpha * dt);
-                const double v_mid = 0.5 * (v_minus + v_plus);
-                diss += fixed ? 0.0 : dt * (alpha * mass_[s] * v_mid * v_mid - f_beta * v_mid);
-              }
-            else
-              {
-                const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
-                const double f_damp = -cundall * std::abs(F) * sign;
-                v_plus = v_minus + dt * (F + f_damp) * inv_mass_[s];
-                diss -= fixed ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
-              }
-            w += 0.5 * external * dt * v_minus;
-            if (fixed)
-              v_plus = v_minus;
-            const double mean = 0.5 * (v_minus + v_plus);
-            ke += 0.5 * mass_[s] * mean * mean;
-            kes += 0.5 * mass_[s] * v_minus * v_plus;
-            v[s] = v_plus;
-          }
+        for (const auto &[begin, end] : owned_ranges_)
+          for (std::size_t s = begin; s < end; ++s)
+            {
+              const double v_minus = v[s];
+              const double external = fe ? fe[s] : 0.0;
+              double F = fi[s] + external;
+              double v_plus;
+              const bool fixed = constrained_[3 * s + d] != 0;
+              if constexpr (damping == Damping::none)
+                v_plus = v_minus + dt * F * inv_mass_[s];
+              else if constexpr (damping == Damping::rayleigh)
+                {
+                  const double f_beta = fo ? beta * (fi[s] - fo[s]) / dt : 0.0;
+                  F += f_beta;
+                  v_plus = ((1 - 0.5 * alpha * dt) * v_minus + dt * F * inv_mass_[s]) / (1 + 0.5 * alpha * dt);
+                  const double v_mid = 0.5 * (v_minus + v_plus);
+                  diss += fixed ? 0.0 : dt * (alpha * mass_[s] * v_mid * v_mid - f_beta * v_mid);
+                }
+              else
+                {
+                  const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
+                  const double f_damp = -cundall * std::abs(F) * sign;
+                  v_plus = v_minus + dt * (F + f_damp) * inv_mass_[s];
+                  diss -= fixed ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
+                }
+              w += 0.5 * external * dt * v_minus;
+              if (fixed)
+                v_plus = v_minus;
+              const double mean = 0.5 * (v_minus + v_plus);
+              ke += 0.5 * mass_[s] * mean * mean;
+              kes += 0.5 * mass_[s] * v_minus * v_plus;
+              v[s] = v_plus;
+            }
         sums.dissipation += diss, sums.kinetic += ke, sums.kinetic_staggered += kes, sums.work += w;
       }
   }
@@ -773,12 +780,16 @@ namespace dsem
         double *u = u_.component(d).data();
         const double *v = v_.component(d).data();
         const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
-        for (std::size_t s : owned_)
+        double w = 0;
+        for (const auto &[begin, end] : owned_ranges_)
           {
-            u[s] += dt * v[s];
+            for (std::size_t s = begin; s < end; ++s)
+              u[s] += dt * v[s];
             if (fe)
-              work += 0.5 * fe[s] * dt * v[s];
+              for (std::size_t s = begin; s < end; ++s)
+                w += 0.5 * fe[s] * dt * v[s];
           }
+        work += w;
       }
     for (std::size_t c = 0; c < constraints_.size(); ++c)
       {

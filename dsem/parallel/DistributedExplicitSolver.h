@@ -31,6 +31,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dsem
@@ -136,6 +137,9 @@ namespace dsem
     std::unique_ptr<SlabLattice> slab_;
     std::unique_ptr<Correction> lower_correction_, upper_correction_;
     std::vector<std::size_t> owned_;        // local indices of the owned spheres
+    // The same as contiguous ranges [first, second) of local indices (one for slabs along z), for
+    // the loops of every step.
+    std::vector<std::pair<std::size_t, std::size_t>> owned_ranges_;
     std::vector<std::uint8_t> owned_flags_; // per local sphere
     // Local spheres of the planes sent to and received from the neighbours (empty without one).
     std::vector<std::size_t> bottom_owned_plane_, top_owned_plane_, lower_ghost_plane_, upper_ghost_plane_;
