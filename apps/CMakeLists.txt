@@ -12,6 +12,7 @@ add_library(dsemfem_app
   scene/TimeFunctionParser.cpp
   bench/Benchmark.cpp
   bench/CantileverStaticBenchmark.cpp
+  bench/DsemSlabBenchmark.cpp
   bench/ElasticKernelBenchmark.cpp
   bench/HybridBenchmark.cpp
   report/DsemPlateSolver.cpp

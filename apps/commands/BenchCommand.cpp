@@ -1,6 +1,7 @@
 #include "apps/commands/BenchCommand.h"
 
 #include "apps/bench/CantileverStaticBenchmark.h"
+#include "apps/bench/DsemSlabBenchmark.h"
 #include "apps/bench/ElasticKernelBenchmark.h"
 #include "apps/bench/HybridBenchmark.h"
 #include "dsem/base/ExitCode.h"
@@ -8,6 +9,7 @@
 #include "dsem/io/AtomicFile.h"
 
 #include <boost/program_options.hpp>
+#include <mpi.h>
 
 #include <filesystem>
 #include <iostream>
@@ -26,6 +28,7 @@ namespace dsemfem
       list.push_back(std::make_unique<ElasticKernelBenchmark>());
       list.push_back(std::make_unique<CantileverStaticBenchmark>());
       list.push_back(std::make_unique<HybridBenchmark>());
+      list.push_back(std::make_unique<DsemSlabBenchmark>());
       return list;
     }
   } // namespace
@@ -83,15 +86,24 @@ namespace dsemfem
           }
         selected.push_back(found);
       }
+    // Under mpirun (dsem-slabs) every rank measures; rank 0 alone reports and writes.
+    int rank = 0, n_ranks = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &n_ranks);
     const std::filesystem::path out = vm["out"].as<std::string>();
-    std::filesystem::create_directories(out);
+    if (rank == 0)
+      std::filesystem::create_directories(out);
     for (Benchmark *b : selected)
       {
-        std::cout << "== " << b->name() << ": " << b->description() << "\n";
+        if (rank == 0)
+          std::cout << "== " << b->name() << ": " << b->description() << "\n";
         nlohmann::json result = b->run(repeats);
         result["benchmark"] = b->name();
         result["hardware_threads"] = std::thread::hardware_concurrency();
-        const std::filesystem::path file = out / ("bench_" + b->name() + ".json");
+        const std::string suffix = n_ranks > 1 ? "_np" + std::to_string(n_ranks) : "";
+        const std::filesystem::path file = out / ("bench_" + b->name() + suffix + ".json");
+        if (rank != 0)
+          continue;
         dsem::AtomicFile::write(file, result.dump(2) + "\n");
         std::cout << "   -> " << file.string() << "\n";
       }

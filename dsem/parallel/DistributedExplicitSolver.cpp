@@ -313,6 +313,8 @@ namespace dsem
     has_loads_ = !model_.loads.pressures.empty() || !model_.loads.forces.empty() || model_.loads.body_force[0] != 0 ||
                  model_.loads.body_force[1] != 0 || model_.loads.body_force[2] != 0;
     keeps_old_force_ = settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0;
+    // A whole number of steps to the end time (DsemSimulation::run_dynamic).
+    dt_ = analysis.end_time / std::ceil(analysis.end_time / time_step_ - 1e-9);
   }
 
   DistributedExplicitSolver::~DistributedExplicitSolver() = default;
@@ -895,7 +897,6 @@ namespace dsem
     const SlabDecomposition &dec = *decomposition_;
     const CubicLattice &lat = slab_->lattice();
     const double end_time = model_.analysis.end_time;
-    dt_ = end_time / std::ceil(end_time / time_step_ - 1e-9);
     const std::size_t n_steps = static_cast<std::size_t>(std::llround(end_time / dt_));
 
     // What the lattice is, counted over the ranks: spheres, bonds and cells each once (where stored).

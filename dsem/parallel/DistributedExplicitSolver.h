@@ -54,6 +54,16 @@ namespace dsem
     // Throws dsem::RunFailure on every rank when the integration becomes unstable.
     void run(RunFolder &folder, nlohmann::json &summary);
 
+    // The integration alone, without output (benchmarks; run() calls them too). Collective:
+    // initialize() starts at t = 0 from the scene's initial conditions, step() advances one step.
+    void initialize();
+    void step();
+    const EnergyBalance &energies() const { return energies_; }
+    std::size_t n_spheres() const
+    {
+      return static_cast<std::size_t>(n_global_[0]) * n_global_[1] * n_global_[2];
+    }
+
     const SlabDecomposition &decomposition() const { return *decomposition_; }
     double time_step() const { return time_step_; }
     double time_step_bound() const { return time_step_bound_; }
@@ -116,8 +126,6 @@ namespace dsem
     template <Damping damping>
     void kick_free(KickSums &sums);
     KickSums kick();
-    void initialize();
-    void step();
     void check_stability() const;
     // Sum over ranks in rank order (identical on every rank).
     std::vector<double> sum_over_ranks(const std::vector<double> &values) const;
