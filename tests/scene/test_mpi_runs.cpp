@@ -135,14 +135,16 @@ namespace
     return scale > 0 ? difference / scale : difference;
   }
 
-  // One-rank run (no mpirun) against a run on `ranks` ranks of the same scene: history, final
-  // fields and summary energies; prints the measured differences.
-  void expect_ranks_equal_one_rank(int ranks, const std::string &label, const std::string &options)
+  // A run on `base` ranks (1: without mpirun, the one-rank DsemSimulation) against a run on
+  // `ranks` ranks of the same scene: history, final fields and summary energies; prints the
+  // measured differences.
+  void expect_ranks_equal(int base, int ranks, const std::string &label, const std::string &options)
   {
-    const fs::path one = fs::temp_directory_path() / ("dsemfem_mpi_dsem_one_" + label),
+    const fs::path one = fs::temp_directory_path() / ("dsemfem_mpi_dsem_" + std::to_string(base) + "_" + label),
                    many = fs::temp_directory_path() / ("dsemfem_mpi_dsem_" + std::to_string(ranks) + "_" + label);
     const std::string scene = dsemfem_test::scene_path("bar_waves_mpi.prm");
-    auto r = dsemfem_test::run_dsemfem("run " + scene + " " + options + " --force --quiet --out " + one.string());
+    auto r = base == 1 ? dsemfem_test::run_dsemfem("run " + scene + " " + options + " --force --quiet --out " + one.string())
+                       : run_on_ranks(base, "run " + scene + " " + options + " --force --quiet --out " + one.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     r = run_on_ranks(ranks, "run " + scene + " " + options + " --force --quiet --out " + many.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -183,7 +185,7 @@ namespace
         const double a = s1["energies"][e], b = s2["energies"][e];
         energies = std::max(energies, std::abs(a - b) / std::max(std::abs(a), 1e-300));
       }
-    std::cout << "[ measured ] " << label << ", " << ranks << " ranks against 1: history.csv " << history
+    std::cout << "[ measured ] " << label << ", " << ranks << " ranks against " << base << ": history.csv " << history
               << ", fields at " << last << " " << fields << ", summary energies " << energies << " (relative)"
               << std::endl;
     EXPECT_LE(history, 1e-12);
@@ -192,6 +194,11 @@ namespace
     // The run moved: waves crossed the cut (the probe at mid-length sees them).
     EXPECT_GT(std::abs(s1["probes"]["cut"][2].get<double>()), 0.0);
     EXPECT_GT(s1["energies"]["strain"].get<double>(), 0.0);
+  }
+
+  void expect_ranks_equal_one_rank(int ranks, const std::string &label, const std::string &options)
+  {
+    expect_ranks_equal(1, ranks, label, options);
   }
 } // namespace
 
@@ -236,13 +243,14 @@ TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
 {
   // Tangential cell terms (nu = 0.2) with the uniform rule (their coefficients next to the cut
   // depend on the cells beyond the ghost plane) and Rayleigh damping; classic springs.
-  // (Cundall damping is not compared: the one-rank integrator's Cundall kick crashes in this build,
-  // a fault of ExplicitIntegrator::kick_free<cundall> independent of MPI.)
+  // Cundall damping only between 2 and 3 ranks: the one-rank integrator's Cundall kick crashes in
+  // this build (a fault of ExplicitIntegrator::kick_free<cundall>, on main too, independent of MPI).
   expect_ranks_equal_one_rank(2, "objective_nu02_uniform_rayleigh",
                               "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/boundary rule = uniform' "
                               "--set 'DSEM/Dynamics/damping = rayleigh' --set 'DSEM/Dynamics/rayleigh alpha = 2e4' "
                               "--set 'DSEM/Dynamics/rayleigh beta = 2e-9'");
   expect_ranks_equal_one_rank(2, "classic_nu02", "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/stiffness model = classic'");
+  expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
 }
 
 TEST(MpiRuns, DsemDynamicSceneOnThreeRanksAndAlongYEqualsOneRank)
