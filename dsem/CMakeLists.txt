@@ -41,6 +41,7 @@ add_library(dsem
   parallel/DistributedExplicitSolver.cpp
   parallel/SlabDecomposition.cpp
   parallel/SlabLattice.cpp
+  parallel/SlabOutput.cpp
   plasticity/J2ReturnMapping.cpp
   plasticity/SpherePlasticity.cpp
   solvers/DynamicRelaxationSolver.cpp

@@ -5,9 +5,8 @@
 #include "dsem/base/RunFailure.h"
 #include "dsem/bonds/TangentStiffness.h"
 #include "dsem/calibration/StiffnessCalibration.h"
-#include "dsem/io/CsvWriter.h"
 #include "dsem/io/ProgressLine.h"
-#include "dsem/io/XdmfPointWriter.h"
+#include "dsem/parallel/SlabOutput.h"
 #include "dsem/system/DsemSystem.h"
 
 // The C interface only (dsem links MPI::MPI_C, not the deprecated C++ bindings).
@@ -57,125 +56,6 @@ namespace dsem
     const char *one_rank = " (it runs on one MPI rank only: start dsemfem without mpirun -np, or with -np 1)";
 
   } // namespace
-
-  // What rank 0 writes: history.csv (reduced values) and fields gathered from all ranks. Every
-  // rank constructs it and calls write_fields (the gather is collective); write_history is called
-  // by every rank with the same reduced row and written by rank 0 only.
-  class DistributedExplicitSolver::Output
-  {
-  public:
-    Output(RunFolder &folder, const DistributedExplicitSolver &solver) : solver_(solver), writer_(world_rank() == 0)
-    {
-      std::vector<std::string> columns{"step",       "time",          "kinetic",      "strain",       "external_work",
-                                       "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap"};
-      for (const auto &p : solver.probes_)
-        for (const char *c : {"ux", "uy", "uz"})
-          columns.push_back(p.name + "_" + c);
-      for (const auto &r : solver.reactions_)
-        for (const char *c : {"fx", "fy", "fz"})
-          columns.push_back(r.name + "_" + c);
-      if (writer_)
-        history_ = std::make_unique<CsvWriter>(folder.path("history.csv"), columns);
-      if (!solver.model_.output.write_fields)
-        return;
-      const std::size_t n = solver.owned_.size();
-      std::vector<double> sphere_class(n), mass(n), volume(n);
-      for (std::size_t i = 0; i < n; ++i)
-        {
-          const std::size_t s = solver.owned_[i];
-          sphere_class[i] = static_cast<double>(solver.slab_->lattice().sphere_class(s));
-          mass[i] = solver.mass_[s], volume[i] = solver.volume_[s];
-        }
-      const std::vector<double> c = gather(sphere_class, 1), m = gather(mass, 1), v = gather(volume, 1);
-      if (writer_)
-        {
-          fields_ = std::make_unique<XdmfPointWriter>(folder.directory(), "fields");
-          std::vector<std::int32_t> classes(c.size());
-          for (std::size_t i = 0; i < c.size(); ++i)
-            classes[i] = static_cast<std::int32_t>(c[i]);
-          fields_->add_static_field("class", classes);
-          fields_->add_static_field("mass", FieldKind::scalar, m);
-          fields_->add_static_field("volume", FieldKind::scalar, v);
-        }
-    }
-
-    void write_history(const std::vector<double> &row)
-    {
-      if (history_)
-        history_->add_row(row);
-    }
-
-    void write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &f)
-    {
-      if (!solver_.model_.output.write_fields)
-        return;
-      const auto &owned = solver_.owned_;
-      std::vector<double> stress;
-      solver_.slab_->force().sphere_stress(u, solver_.volume_, stress);
-      auto interleave = [&](const VectorField &field) {
-        std::vector<double> out(3 * owned.size());
-        for (std::size_t i = 0; i < owned.size(); ++i)
-          for (int d = 0; d < 3; ++d)
-            out[3 * i + d] = field.component(d)[owned[i]];
-        return out;
-      };
-      std::vector<double> owned_stress(9 * owned.size());
-      for (std::size_t i = 0; i < owned.size(); ++i)
-        std::copy_n(stress.begin() + 9 * owned[i], 9, owned_stress.begin() + 9 * i);
-      const std::vector<double> gu = gather(interleave(u), 3), gv = gather(interleave(v), 3),
-                                gf = gather(interleave(f), 3), gs = gather(owned_stress, 9);
-      if (!writer_)
-        return;
-      const std::size_t n = gu.size() / 3;
-      std::vector<double> x(3 * n);
-      const auto &N = solver_.n_global_;
-      for (std::size_t s = 0; s < n; ++s)
-        {
-          const std::size_t g[3] = {s % N[0], (s / N[0]) % N[1], s / (static_cast<std::size_t>(N[0]) * N[1])};
-          for (int d = 0; d < 3; ++d)
-            x[3 * s + d] = solver_.first_centre_[d] + g[d] * solver_.spacing_ + gu[3 * s + d];
-        }
-      fields_->begin_step(time, x.data(), n);
-      fields_->add_field("displacement", FieldKind::vector, gu.data());
-      fields_->add_field("velocity", FieldKind::vector, gv.data());
-      fields_->add_field("force", FieldKind::vector, gf.data());
-      fields_->add_field("stress", FieldKind::tensor, gs.data());
-      fields_->end_step();
-    }
-
-  private:
-    // Owned values (`width` per sphere, in local order) of all ranks, in global sphere order on
-    // rank 0 (empty elsewhere).
-    std::vector<double> gather(const std::vector<double> &values, int width) const
-    {
-      const SlabDecomposition &dec = *solver_.decomposition_;
-      const int n_ranks = static_cast<int>(dec.n_ranks());
-      std::vector<int> counts(n_ranks), offsets(n_ranks);
-      for (int r = 0; r < n_ranks; ++r)
-        {
-          counts[r] = static_cast<int>(width * dec.n_owned_spheres(r));
-          offsets[r] = r == 0 ? 0 : offsets[r - 1] + counts[r - 1];
-        }
-      std::vector<double> received(writer_ ? offsets.back() + counts.back() : 0);
-      MPI_Gatherv(values.data(), static_cast<int>(values.size()), MPI_DOUBLE, received.data(), counts.data(),
-                  offsets.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
-      if (!writer_)
-        return {};
-      std::vector<double> global(received.size());
-      for (int r = 0; r < n_ranks; ++r)
-        {
-          const std::vector<std::size_t> index = dec.owned_global_indices(r);
-          for (std::size_t i = 0; i < index.size(); ++i)
-            std::copy_n(received.begin() + offsets[r] + width * i, width, global.begin() + width * index[i]);
-        }
-      return global;
-    }
-
-    const DistributedExplicitSolver &solver_;
-    bool writer_;
-    std::unique_ptr<CsvWriter> history_;
-    std::unique_ptr<XdmfPointWriter> fields_;
-  };
 
   void DistributedExplicitSolver::check_supported(const Model &model, const DsemSettings &settings)
   {
@@ -951,7 +831,25 @@ namespace dsem
     folder.message(format("time step %.6g s = %.3g x rigorous bound ", time_step_, time_step_ / time_step_bound_) +
                    format("%.6g s (interior L/c_P = %.6g s)", time_step_bound_, interior_step));
 
-    Output output(folder, *this);
+    std::vector<std::string> columns{"step",       "time",          "kinetic",      "strain",       "external_work",
+                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap"};
+    for (const NamedSet &p : probes_)
+      for (const char *c : {"ux", "uy", "uz"})
+        columns.push_back(p.name + "_" + c);
+    for (const NamedSet &r : reactions_)
+      for (const char *c : {"fx", "fy", "fz"})
+        columns.push_back(r.name + "_" + c);
+    std::vector<double> sphere_class(lat.n_spheres());
+    for (std::size_t s = 0; s < lat.n_spheres(); ++s)
+      sphere_class[s] = static_cast<double>(lat.sphere_class(s));
+    SlabOutput output(folder, dec, owned_, spacing_, first_centre_, columns, model_.output.write_fields, sphere_class,
+                      mass_, volume_);
+    auto write_fields = [&]() {
+      std::vector<double> stress;
+      if (model_.output.write_fields)
+        slab_->force().sphere_stress(u_, volume_, stress);
+      output.write_fields(time_, u_, velocity(), f_int_, stress);
+    };
     initialize();
     const std::size_t field_every = std::max<std::size_t>(1, n_steps / model_.output.n_field_outputs);
     const std::size_t history_every = std::max<std::size_t>(1, n_steps / model_.output.n_history_outputs);
@@ -983,7 +881,7 @@ namespace dsem
     std::unique_ptr<ProgressLine> progress;
     if (dec.rank() == 0)
       progress = std::make_unique<ProgressLine>("dsem", end_time);
-    output.write_fields(time_, u_, velocity(), f_int_);
+    write_fields();
     history();
     double max_balance_error = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -995,7 +893,7 @@ namespace dsem
         if (step_number % history_every == 0 || last)
           history();
         if (step_number % field_every == 0 || last)
-          output.write_fields(time_, u_, velocity(), f_int_);
+          write_fields();
         if (progress && step_number % 64 == 0)
           progress->update(step_number, time_, balance_text());
       }

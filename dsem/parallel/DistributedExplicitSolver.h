@@ -133,8 +133,6 @@ namespace dsem
     std::array<double, 3> mean_displacement(const NamedSet &set) const;
     VectorField velocity() const;
 
-    class Output;
-
     Model model_;
     DsemSettings settings_;
     std::unique_ptr<SlabDecomposition> decomposition_;
