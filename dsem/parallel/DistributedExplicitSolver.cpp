@@ -54,7 +54,6 @@ namespace dsem
     }
 
     const char *one_rank = " (it runs on one MPI rank only: start dsemfem without mpirun -np, or with -np 1)";
-
   } // namespace
 
   void DistributedExplicitSolver::check_supported(const Model &model, const DsemSettings &settings)
@@ -119,17 +118,20 @@ namespace dsem
 
     const SlabDecomposition &dec = *decomposition_;
     const int first = dec.first_owned_plane(), end = dec.end_owned_plane();
-    // Every bond and cell touching an owned plane; on one rank all of them (no border).
-    SlabLattice::Keep touches_owned;
-    if (dec.n_ranks() > 1)
-      touches_owned = [first, end](int lowest, int highest, int) { return highest >= first && lowest < end; };
+    // The local box with every bond and cell on it. Those touching an owned plane have the whole
+    // lattice's stiffness; the others act on border spheres only, whose forces are never used, so
+    // they are left as the box classifies them (switching them off would cost 18 doubles per
+    // sphere in LatticeStiffness's scale factors).
     slab_ = std::make_unique<SlabLattice>(dec.axis(), n_global_, dec.first_local_plane(), dec.end_local_plane(), spacing_,
                                           first_centre_, settings_.convention, interior_, settings_.stiffness_model,
-                                          settings_.boundary_rule, touches_owned);
-    if (dec.has_lower_neighbour())
-      lower_correction_ = make_correction(first - 1);
-    if (dec.has_upper_neighbour())
-      upper_correction_ = make_correction(end);
+                                          settings_.boundary_rule);
+    // The border planes below and above the owned ones store terms whose energy is not this
+    // rank's: windows with just those terms take it off again (see make_correction).
+    if (dec.first_local_plane() < first)
+      lower_correction_ = make_correction(dec.first_local_plane(), first, dec.first_local_plane(),
+                                          std::min(dec.end_local_plane(), first + 2));
+    if (end < dec.end_local_plane())
+      upper_correction_ = make_correction(end, dec.end_local_plane(), end - 1, dec.end_local_plane());
 
     if (dec.has_lower_neighbour())
       bottom_owned_plane_ = dec.plane_spheres(first), lower_ghost_plane_ = dec.plane_spheres(first - 1);
@@ -199,19 +201,20 @@ namespace dsem
 
   DistributedExplicitSolver::~DistributedExplicitSolver() = default;
 
-  std::unique_ptr<DistributedExplicitSolver::Correction> DistributedExplicitSolver::make_correction(int storage) const
+  std::unique_ptr<DistributedExplicitSolver::Correction>
+  DistributedExplicitSolver::make_correction(int first_storage, int end_storage, int first, int end) const
   {
-    // The bonds and cells stored on a ghost plane that touch an owned sphere: the neighbour
-    // counts their energy. The window reaches far enough for their stiffness to be the slab's.
+    // The bonds and cells stored on the border planes [first_storage, end_storage), on a window
+    // [first, end) of the local box: it has the same planes within two of each of them on both
+    // sides (or the same end of the box), so LatticeStiffness gives them the slab's stiffness and
+    // the kernel the slab's energy of them.
     const SlabDecomposition &dec = *decomposition_;
-    const int first = std::max(dec.first_local_plane(), storage - 1), end = std::min(dec.end_local_plane(), storage + 3);
-    const int owned_first = dec.first_owned_plane(), owned_end = dec.end_owned_plane();
     auto c = std::make_unique<Correction>();
-    c->slab = std::make_unique<SlabLattice>(
-      dec.axis(), n_global_, first, end, spacing_, first_centre_, settings_.convention, interior_,
-      settings_.stiffness_model, settings_.boundary_rule, [=](int lowest, int highest, int at) {
-        return at == storage && highest >= owned_first && lowest < owned_end;
-      });
+    c->slab = std::make_unique<SlabLattice>(dec.axis(), n_global_, first, end, spacing_, first_centre_,
+                                            settings_.convention, interior_, settings_.stiffness_model,
+                                            settings_.boundary_rule, [=](int, int, int at) {
+                                              return at >= first_storage && at < end_storage;
+                                            });
     const CubicLattice &window = c->slab->lattice();
     c->map.resize(window.n_spheres());
     for (std::size_t s = 0; s < window.n_spheres(); ++s)
@@ -371,9 +374,9 @@ namespace dsem
   double DistributedExplicitSolver::omega_max_bound() const
   {
     // DsemSystem::omega_max_bound on the owned dofs: Gershgorin row sums of M^-1 K at the
-    // reference, from every bond and cell touching them (the slab keeps exactly those), then the
-    // largest over all ranks. Rows are accumulated in the whole lattice's order, so the bound is
-    // the one-rank bound bit for bit.
+    // reference (an owned row gets exactly the bonds and cells touching its sphere, all with the
+    // whole lattice's stiffness), then the largest over all ranks. Rows are accumulated in the
+    // whole lattice's order, so the bound is the one-rank bound bit for bit.
     const CubicLattice &lat = slab_->lattice();
     const LatticeStiffness &k = slab_->stiffness();
     const std::size_t n = lat.n_spheres();
@@ -381,7 +384,7 @@ namespace dsem
     const double zero[3] = {0, 0, 0};
     for (std::size_t s = 0; s < n; ++s)
       for (int d = 0; d < CubicLattice::n_directions; ++d)
-        if (lat.has_bond(s, d) && k.code(s, d) && (k.normal(s, d) != 0 || k.tangential(s, d) != 0))
+        if (lat.has_bond(s, d))
           {
             double K[3][3];
             TangentStiffness::bond_block(k, s, d, zero, K);

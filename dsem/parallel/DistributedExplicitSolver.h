@@ -95,7 +95,7 @@ namespace dsem
       std::vector<std::size_t> spheres; // owned, local
       std::size_t n_global;
     };
-    // A lattice that computes the energy of bonds and cells stored on a ghost plane, to take
+    // A lattice that computes the energy of the bonds and cells stored on border planes, to take
     // it off this rank's sum: `map` gives the local sphere of each of its spheres.
     struct Correction
     {
@@ -108,7 +108,7 @@ namespace dsem
     // is an InputError naming `parameter` (collective).
     std::vector<std::size_t> select(const Region &region, const std::string &parameter, std::size_t &n_global) const;
     CubicLattice::Point reference_position(std::size_t local) const;
-    std::unique_ptr<Correction> make_correction(int storage_plane) const;
+    std::unique_ptr<Correction> make_correction(int first_storage, int end_storage, int first, int end) const;
     void build_masses();
     void build_constraints();
     void build_loads();
