@@ -37,7 +37,16 @@ namespace dsem
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
     const char *name_of(StiffnessModel m) { return m == StiffnessModel::classic ? "classic" : "objective"; }
-    const char *name_of(BoundaryRule r) { return r == BoundaryRule::uniform ? "uniform" : "cell"; }
+    const char *name_of(BoundaryRule r)
+    {
+      switch (r)
+        {
+        case BoundaryRule::uniform: return "uniform";
+        case BoundaryRule::seed: return "seed";
+        case BoundaryRule::calibrated: return "calibrated";
+        default: return "cell";
+        }
+    }
     const char *name_of(GeometryConvention c) { return c == GeometryConvention::centres ? "centres" : "filled"; }
 
     int world_size()
@@ -66,9 +75,6 @@ namespace dsem
     if (model.material.plasticity != PlasticityModel::none)
       refuse("Material/plasticity", model.material.plasticity == PlasticityModel::j2 ? "j2" : "spring",
              "none on several MPI ranks: DSEM plasticity is not distributed");
-    if (!model.stiffness_regions.empty())
-      refuse("Material/stiffness regions", model.stiffness_regions.front().region.text,
-             "none on several MPI ranks: DSEM stiffness regions are not distributed");
     if (!model.geometry.cracks.empty())
       refuse("Geometry/cracks", model.geometry.cracks.front().text,
              "none on several MPI ranks: DSEM lattices with cracks are not distributed");
@@ -80,9 +86,6 @@ namespace dsem
              "0 on several MPI ranks: DSEM fracture is not distributed");
     if (settings.contact)
       refuse("DSEM/Contact/enabled", "true", "false on several MPI ranks: DSEM contact is not distributed");
-    if (settings.boundary_rule == BoundaryRule::seed || settings.boundary_rule == BoundaryRule::calibrated)
-      refuse("DSEM/boundary rule", settings.boundary_rule == BoundaryRule::seed ? "seed" : "calibrated",
-             "cell or uniform on several MPI ranks: the seed and calibrated refinements are not distributed");
     if (settings.damping == Damping::adaptive)
       refuse("DSEM/Dynamics/damping", "adaptive",
              "none, rayleigh or cundall on several MPI ranks: adaptive damping is not distributed");
@@ -124,14 +127,15 @@ namespace dsem
     // sphere in LatticeStiffness's scale factors).
     slab_ = std::make_unique<SlabLattice>(dec.axis(), n_global_, dec.first_local_plane(), dec.end_local_plane(), spacing_,
                                           first_centre_, settings_.convention, interior_, settings_.stiffness_model,
-                                          settings_.boundary_rule);
+                                          settings_.boundary_rule, SlabLattice::Keep(), refine());
     // The border planes below and above the owned ones store terms whose energy is not this
     // rank's: windows with just those terms take it off again (see make_correction).
     if (dec.first_local_plane() < first)
       lower_correction_ = make_correction(dec.first_local_plane(), first, dec.first_local_plane(),
                                           std::min(dec.end_local_plane(), first + 2));
     if (end < dec.end_local_plane())
-      upper_correction_ = make_correction(end, dec.end_local_plane(), end - 1, dec.end_local_plane());
+      upper_correction_ =
+        make_correction(end, dec.end_local_plane(), std::max(dec.first_local_plane(), end - 2), dec.end_local_plane());
 
     if (dec.has_lower_neighbour())
       bottom_owned_plane_ = dec.plane_spheres(first), lower_ghost_plane_ = dec.plane_spheres(first - 1);
@@ -201,20 +205,31 @@ namespace dsem
 
   DistributedExplicitSolver::~DistributedExplicitSolver() = default;
 
+  SlabLattice::Refine DistributedExplicitSolver::refine()
+  {
+    DsemSystem::LatticeGrid grid;
+    grid.n = n_global_, grid.spacing = spacing_, grid.first_centre = first_centre_;
+    return [this, grid](LatticeStiffness &stiffness, const CubicLattice::Index3 &offset) {
+      const DsemSystem::Refinements r = DsemSystem::refine_stiffness(stiffness, model_, settings_, interior_, grid, offset);
+      layer_factors_ = r.layer_factors;
+      class_factors_ = r.class_factors;
+    };
+  }
+
   std::unique_ptr<DistributedExplicitSolver::Correction>
-  DistributedExplicitSolver::make_correction(int first_storage, int end_storage, int first, int end) const
+  DistributedExplicitSolver::make_correction(int first_storage, int end_storage, int first, int end)
   {
     // The bonds and cells stored on the border planes [first_storage, end_storage), on a window
     // [first, end) of the local box: it has the same planes within two of each of them on both
-    // sides (or the same end of the box), so LatticeStiffness gives them the slab's stiffness and
-    // the kernel the slab's energy of them.
+    // sides (or the same end of the box), so LatticeStiffness and the refinements (sphere classes
+    // of their spheres for the seed rule) give them the slab's stiffness and the kernel the
+    // slab's energy of them.
     const SlabDecomposition &dec = *decomposition_;
     auto c = std::make_unique<Correction>();
-    c->slab = std::make_unique<SlabLattice>(dec.axis(), n_global_, first, end, spacing_, first_centre_,
-                                            settings_.convention, interior_, settings_.stiffness_model,
-                                            settings_.boundary_rule, [=](int, int, int at) {
-                                              return at >= first_storage && at < end_storage;
-                                            });
+    c->slab = std::make_unique<SlabLattice>(
+      dec.axis(), n_global_, first, end, spacing_, first_centre_, settings_.convention, interior_,
+      settings_.stiffness_model, settings_.boundary_rule,
+      [=](int, int, int at) { return at >= first_storage && at < end_storage; }, refine());
     const CubicLattice &window = c->slab->lattice();
     c->map.resize(window.n_spheres());
     for (std::size_t s = 0; s < window.n_spheres(); ++s)
@@ -813,6 +828,10 @@ namespace dsem
                     {"kn_diagonal", interior_.kn_diagonal}, {"ks_diagonal", interior_.ks_diagonal},
                     {"volumetric_modulus", interior_.volumetric_modulus}};
     d["total_mass"] = totals[7];
+    if (!layer_factors_.empty())
+      d["layer_factors"] = layer_factors_;
+    if (settings_.boundary_rule == BoundaryRule::seed)
+      d["class_factors"] = class_factors_;
     d["time_step_bound"] = time_step_bound_;
     d["interior_critical_step"] = interior_step;
     d["time_step"] = time_step_;

@@ -13,7 +13,7 @@
 // reproducible totals and takes the same decisions (instability stop).
 //
 // Rank 0 writes the run folder: history.csv from reduced values, fields gathered to it.
-// Scope: elastic lattices (objective or classic springs; boundary rules cell and uniform),
+// Scope: elastic lattices (objective or classic springs; every boundary rule; stiffness regions),
 // constraints (fixed, displacement, velocity), loads (pressures, region forces, body force),
 // initial velocities, damping none, rayleigh and cundall. check_supported() refuses the rest.
 #pragma once
@@ -108,7 +108,9 @@ namespace dsem
     // is an InputError naming `parameter` (collective).
     std::vector<std::size_t> select(const Region &region, const std::string &parameter, std::size_t &n_global) const;
     CubicLattice::Point reference_position(std::size_t local) const;
-    std::unique_ptr<Correction> make_correction(int first_storage, int end_storage, int first, int end) const;
+    // DsemSystem's refinements of the stiffness (seed, calibrated, stiffness regions) for a slab.
+    SlabLattice::Refine refine();
+    std::unique_ptr<Correction> make_correction(int first_storage, int end_storage, int first, int end);
     void build_masses();
     void build_constraints();
     void build_loads();
@@ -140,6 +142,8 @@ namespace dsem
     double spacing_ = 0;
     CubicLattice::Point first_centre_{};
     SpringConstants interior_;
+    std::vector<std::array<double, 2>> layer_factors_; // from the refinements (summary)
+    std::array<double, 4> class_factors_{{1, 1, 1, 1}};
     std::unique_ptr<SlabLattice> slab_;
     std::unique_ptr<Correction> lower_correction_, upper_correction_;
     std::vector<std::size_t> owned_;        // local indices of the owned spheres

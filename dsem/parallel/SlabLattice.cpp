@@ -6,7 +6,8 @@ namespace dsem
 {
   SlabLattice::SlabLattice(int axis, const CubicLattice::Index3 &n_global, int first_plane, int end_plane,
                            double spacing, const CubicLattice::Point &first_centre, GeometryConvention convention,
-                           const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep)
+                           const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep,
+                           const Refine &refine)
     : axis_(axis), first_plane_(first_plane), end_plane_(end_plane)
   {
     if (first_plane < 0 || end_plane > n_global[axis] || end_plane - first_plane < 2)
@@ -19,6 +20,12 @@ namespace dsem
     lattice_ = std::make_unique<CubicLattice>(n, spacing, origin, convention);
     lattice_->create_bonds();
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, interior, model, rule);
+    if (refine)
+      {
+        CubicLattice::Index3 offset{{0, 0, 0}};
+        offset[axis] = first_plane;
+        refine(*stiffness_, offset);
+      }
     if (keep)
       {
         auto bond_kept = [&](std::size_t s, int d) {

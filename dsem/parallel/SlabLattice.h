@@ -2,7 +2,8 @@
 // lattice, with the stiffness the whole lattice gives them, and only the bonds and cells a caller
 // keeps (the others get zero stiffness, so the force kernel computes them as nothing).
 //
-// The stiffness is LatticeStiffness on the local box, unchanged: a bond's boundary-rule factor and
+// The stiffness is LatticeStiffness on the local box, unchanged (plus the refinements the caller
+// applies as to the whole lattice): a bond's boundary-rule factor and
 // a cell's tangential coefficients depend only on the cells within one plane of the bond or cell,
 // so every term lying at least one plane inside the box (two planes for the cells' tangential
 // coefficients beyond the term's upper plane) is classified as in the whole lattice, and the cut
@@ -28,11 +29,16 @@ namespace dsem
     // A bond or cell by the planes it spans (lowest, highest) and the plane of the sphere that
     // stores it (CubicLattice: a bond at its first sphere, a cell at its lower corner).
     using Keep = std::function<bool(int lowest, int highest, int storage)>;
+    // Refinements of the stiffness that the whole lattice gets too (DsemSystem::refine_stiffness),
+    // given the grid index of the box's sphere (0, 0, 0) in the whole lattice; applied before
+    // `keep`.
+    using Refine = std::function<void(LatticeStiffness &stiffness, const CubicLattice::Index3 &offset)>;
 
     // axis, n_global, spacing, first_centre: the whole lattice (first_centre: sphere (0, 0, 0)).
     SlabLattice(int axis, const CubicLattice::Index3 &n_global, int first_plane, int end_plane, double spacing,
                 const CubicLattice::Point &first_centre, GeometryConvention convention,
-                const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep = {});
+                const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep = {},
+                const Refine &refine = {});
     SlabLattice(const SlabLattice &) = delete; // the stiffness refers to the lattice
     SlabLattice &operator=(const SlabLattice &) = delete;
 

@@ -41,8 +41,10 @@ namespace dsem
         throw InputError("DSEM/closure eta", text(settings_.closure_eta), e.what());
       }
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, k, settings_.stiffness_model, settings_.boundary_rule);
-    refine_boundary_rule(k);
-    apply_stiffness_regions();
+    const Refinements refinements =
+      refine_stiffness(*stiffness_, model_, settings_, k, lattice_grid(model_, settings_), {{0, 0, 0}});
+    layer_factors_ = refinements.layer_factors;
+    class_factors_ = refinements.class_factors;
     force_ = std::make_unique<InternalForce>(*stiffness_,
                                              InternalForce::Features{model_.material.plasticity, settings_.fracture()});
     if (model_.material.plasticity == PlasticityModel::j2)
@@ -152,87 +154,97 @@ namespace dsem
       }
   }
 
-  void DsemSystem::apply_stiffness_regions()
+  DsemSystem::Refinements DsemSystem::refine_stiffness(LatticeStiffness &stiffness, const Model &model,
+                                                       const DsemSettings &settings, const SpringConstants &k,
+                                                       const LatticeGrid &grid, const CubicLattice::Index3 &offset)
   {
-    if (model_.stiffness_regions.empty())
-      return;
-    const CubicLattice &lat = *lattice_;
-    const double L = lat.spacing(), tol = 1e-6 * L;
-    auto factor_at = [&](const CubicLattice::Point &x) {
-      double f = 1;
-      for (const StiffnessRegion &r : model_.stiffness_regions)
-        if (r.region.kind == Region::Kind::all || r.region.box_contains(x, tol))
-          f *= r.factor;
-      return f;
-    };
-    auto bond = [&](std::size_t s, int d) {
-      const auto x = lat.reference_position(s);
-      const auto &e = CubicLattice::directions()[d];
-      return factor_at({{x[0] + 0.5 * L * e[0], x[1] + 0.5 * L * e[1], x[2] + 0.5 * L * e[2]}});
-    };
-    stiffness_->scale_bonds(bond, bond);
-    stiffness_->scale_cells([&](std::size_t c) {
-      const auto x = lat.reference_position(c);
-      return factor_at({{x[0] + 0.5 * L, x[1] + 0.5 * L, x[2] + 0.5 * L}});
-    });
-  }
-
-  void DsemSystem::refine_boundary_rule(const SpringConstants &k)
-  {
-    const Material &m = model_.material;
-    const CubicLattice &lat = *lattice_;
+    Refinements refinements;
+    const Material &m = model.material;
+    const CubicLattice &lat = stiffness.lattice();
     const std::size_t n = lat.n_spheres();
-    if (settings_.boundary_rule == BoundaryRule::seed)
+    auto global_grid = [&](std::size_t s) {
+      CubicLattice::Index3 g = lat.grid_index(s);
+      for (int d = 0; d < 3; ++d)
+        g[d] += offset[d];
+      return g;
+    };
+    if (settings.boundary_rule == BoundaryRule::seed)
       {
-        class_factors_ = SeedClassCalibration::class_factors(k, settings_.stiffness_model, lat.spacing(), m.young_modulus,
-                                                             m.poisson_ratio, settings_.convention);
+        refinements.class_factors = SeedClassCalibration::class_factors(k, settings.stiffness_model, lat.spacing(),
+                                                                        m.young_modulus, m.poisson_ratio, settings.convention);
         std::vector<double> factor(n, 1.0);
         for (std::size_t s = 0; s < n; ++s)
           {
             const SphereClass c = lat.sphere_class(s);
             if (c != SphereClass::other)
-              factor[s] = class_factors_[static_cast<int>(c)];
+              factor[s] = refinements.class_factors[static_cast<int>(c)];
           }
         // A bond between two classes takes the mean of their factors, a cell that of its corners.
         auto bond = [&](std::size_t s, int d) { return 0.5 * (factor[s] + factor[s + lat.offset(d)]); };
-        stiffness_->scale_bonds(bond, bond);
-        stiffness_->scale_cells([&](std::size_t c) {
+        stiffness.scale_bonds(bond, bond);
+        stiffness.scale_cells([&](std::size_t c) {
           double mean = 0;
           for (std::size_t q : lat.cell_spheres(c))
             mean += factor[q] / 8;
           return mean;
         });
       }
-    if (settings_.boundary_rule == BoundaryRule::calibrated)
+    if (settings.boundary_rule == BoundaryRule::calibrated)
       {
-        if (settings_.stiffness_model != StiffnessModel::objective || settings_.convention != GeometryConvention::centres)
+        if (settings.stiffness_model != StiffnessModel::objective || settings.convention != GeometryConvention::centres)
           throw InputError("DSEM/boundary rule", "calibrated",
                            "calibrated only with stiffness model = objective and convention = centres (use cell, uniform "
                            "or seed otherwise)");
         // The plate's normal is its thinnest direction.
-        const auto &size = model_.geometry.size;
+        const auto &size = model.geometry.size;
         const int axis = size[0] <= size[1] && size[0] <= size[2] ? 0 : (size[1] <= size[2] ? 1 : 2);
-        const unsigned int layers = static_cast<unsigned int>(lat.n()[axis]);
+        const unsigned int layers = static_cast<unsigned int>(grid.n[axis]);
         if (layers < 3)
           throw InputError("DSEM/boundary rule", "calibrated",
                            "a plate of at least 3 sphere layers through its thinnest direction (this one has " +
                              std::to_string(layers) + "); use cell");
         const PlateCellProblem plate(layers, lat.spacing(), k, m.young_modulus, m.poisson_ratio);
         const PlateCellProblem::Factors f = plate.calibrated_layer_factors();
-        layer_factors_.clear();
         for (const auto &layer : f)
-          layer_factors_.push_back({{layer.edge, layer.diagonal}});
+          refinements.layer_factors.push_back({{layer.edge, layer.diagonal}});
         // The cubic lattice is the same in every direction: the factors for a plate normal to z
         // apply to in-plane bonds (no component along the normal) of any thin direction.
         auto in_plane = [&](std::size_t s, int d) {
           const auto &e = CubicLattice::directions()[d];
           if (e[axis] != 0)
             return 1.0;
-          const auto &layer = f[lat.grid_index(s)[axis]];
+          const auto &layer = f[global_grid(s)[axis]];
           return CubicLattice::is_diagonal(d) ? layer.diagonal : layer.edge;
         };
-        stiffness_->scale_bonds(in_plane, in_plane);
+        stiffness.scale_bonds(in_plane, in_plane);
       }
+    if (model.stiffness_regions.empty())
+      return refinements;
+    // Stiffness regions by the reference positions of the whole lattice.
+    const double L = lat.spacing(), tol = 1e-6 * L;
+    auto factor_at = [&](const CubicLattice::Point &x) {
+      double f = 1;
+      for (const StiffnessRegion &r : model.stiffness_regions)
+        if (r.region.kind == Region::Kind::all || r.region.box_contains(x, tol))
+          f *= r.factor;
+      return f;
+    };
+    auto position = [&](std::size_t s) {
+      const CubicLattice::Index3 g = global_grid(s);
+      return CubicLattice::Point{
+        {grid.first_centre[0] + g[0] * L, grid.first_centre[1] + g[1] * L, grid.first_centre[2] + g[2] * L}};
+    };
+    auto bond = [&](std::size_t s, int d) {
+      const auto x = position(s);
+      const auto &e = CubicLattice::directions()[d];
+      return factor_at({{x[0] + 0.5 * L * e[0], x[1] + 0.5 * L * e[1], x[2] + 0.5 * L * e[2]}});
+    };
+    stiffness.scale_bonds(bond, bond);
+    stiffness.scale_cells([&](std::size_t c) {
+      const auto x = position(c);
+      return factor_at({{x[0] + 0.5 * L, x[1] + 0.5 * L, x[2] + 0.5 * L}});
+    });
+    return refinements;
   }
 
   LatticeState DsemSystem::initial_state() const

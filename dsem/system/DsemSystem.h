@@ -47,6 +47,20 @@ namespace dsem
     };
     static LatticeGrid lattice_grid(const Model &model, const DsemSettings &settings);
 
+    // The boundary-rule refinements (seed class factors, calibrated in-plane factors per layer)
+    // and the stiffness regions, applied to `stiffness`. Its lattice is a box of the scene's
+    // lattice `grid` whose sphere (0, 0, 0) has grid index `offset` there (the whole lattice:
+    // offset 0), so that a slab of the lattice on one MPI rank is refined as the whole one.
+    // Throws dsem::InputError (calibrated rule on a lattice it does not apply to).
+    struct Refinements
+    {
+      std::vector<std::array<double, 2>> layer_factors; // calibrated: (edge, diagonal) per layer
+      std::array<double, 4> class_factors{{1, 1, 1, 1}}; // seed: per sphere class
+    };
+    static Refinements refine_stiffness(LatticeStiffness &stiffness, const Model &model, const DsemSettings &settings,
+                                        const SpringConstants &k, const LatticeGrid &grid,
+                                        const CubicLattice::Index3 &offset);
+
     const Model &model() const { return model_; }
     const DsemSettings &settings() const { return settings_; }
     const CubicLattice &lattice() const { return *lattice_; }
@@ -131,8 +145,6 @@ namespace dsem
     void build_masses();
     void build_constraints();
     void build_loads();
-    void refine_boundary_rule(const SpringConstants &k);
-    void apply_stiffness_regions();
 
     struct PressureSet
     {

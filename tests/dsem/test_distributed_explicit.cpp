@@ -1,6 +1,6 @@
 // What DistributedExplicitSolver refuses (one process, no MPI calls): every scene feature that is
 // not distributed is an InputError naming its parameter and saying it runs on one MPI rank only;
-// the supported ones pass.
+// the supported ones (damping none, rayleigh, cundall; every boundary rule; stiffness regions) pass.
 #include "DsemTestSupport.h"
 
 #include "dsem/base/InputError.h"
@@ -19,13 +19,18 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
   base.analysis.type = Analysis::Type::dynamic;
   const DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, 0.01);
   EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(base, settings));
+  {
+    Model m = base;
+    m.stiffness_regions.push_back({Region::parse("box(0, 0, 0, 0.01, 0.01, 0.01)"), 2});
+    EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(m, settings));
+  }
   for (const Damping d : {Damping::none, Damping::rayleigh, Damping::cundall})
     {
       DsemSettings s = settings;
       s.damping = d;
       EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(base, s));
     }
-  for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::cell})
+  for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::cell, BoundaryRule::seed, BoundaryRule::calibrated})
     for (const StiffnessModel model : {StiffnessModel::objective, StiffnessModel::classic})
       EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(base, dsem_test::settings(model, rule, 0.01)));
 
@@ -33,14 +38,10 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
     {"Analysis/type", [](Model &m, DsemSettings &) { m.analysis.type = Analysis::Type::static_solve; }},
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::j2; }},
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::spring; }},
-    {"Material/stiffness regions",
-     [](Model &m, DsemSettings &) { m.stiffness_regions.push_back({Region::parse("box(0, 0, 0, 0.01, 0.01, 0.01)"), 2}); }},
     {"Geometry/cracks", [](Model &m, DsemSettings &) { m.geometry.cracks.push_back(Crack::parse("slit(0.01, 0.01, 0.02, 0.01)")); }},
     {"DSEM/Fracture/critical stretch", [](Model &, DsemSettings &s) { s.critical_stretch = 0.01; }},
     {"DSEM/Fracture/critical plastic strain", [](Model &, DsemSettings &s) { s.critical_plastic_strain = 0.1; }},
     {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }},
-    {"DSEM/boundary rule", [](Model &, DsemSettings &s) { s.boundary_rule = BoundaryRule::seed; }},
-    {"DSEM/boundary rule", [](Model &, DsemSettings &s) { s.boundary_rule = BoundaryRule::calibrated; }},
     {"DSEM/Dynamics/damping", [](Model &, DsemSettings &s) { s.damping = Damping::adaptive; }}};
   for (const auto &[parameter, change] : refused)
     {

@@ -253,6 +253,18 @@ TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
   expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
 }
 
+TEST(MpiRuns, DsemBoundaryRulesAndStiffnessRegionsOnTwoRanksEqualOneRank)
+{
+  // The refinements of DsemSystem on slabs: seed class factors (sphere classes next to the cut),
+  // calibrated in-plane factors per layer of the thinnest direction (y here, 7 layers), and
+  // stiffness regions crossing the cut plane.
+  expect_ranks_equal_one_rank(2, "seed", "--set 'DSEM/boundary rule = seed'");
+  expect_ranks_equal_one_rank(2, "calibrated", "--set 'DSEM/boundary rule = calibrated'");
+  expect_ranks_equal_one_rank(2, "stiffness_regions",
+                              "--set 'Material/stiffness regions = box(0, 0, 0.02, 0.007, 0.003, 0.04) : 3; "
+                              "box(0, 0, 0.029, 0.007, 0.006, 0.031) : 0.5'");
+}
+
 TEST(MpiRuns, DsemDynamicSceneOnThreeRanksAndAlongYEqualsOneRank)
 {
   // A middle rank with two neighbours; and a bar along y (slabs of y planes, not contiguous in
