@@ -75,9 +75,6 @@ namespace dsem
     if (model.material.plasticity != PlasticityModel::none)
       refuse("Material/plasticity", model.material.plasticity == PlasticityModel::j2 ? "j2" : "spring",
              "none on several MPI ranks: DSEM plasticity is not distributed");
-    if (!model.geometry.cracks.empty())
-      refuse("Geometry/cracks", model.geometry.cracks.front().text,
-             "none on several MPI ranks: DSEM lattices with cracks are not distributed");
     if (settings.critical_stretch > 0)
       refuse("DSEM/Fracture/critical stretch", text(settings.critical_stretch),
              "0 on several MPI ranks: DSEM fracture is not distributed");
@@ -127,7 +124,7 @@ namespace dsem
     // sphere in LatticeStiffness's scale factors).
     slab_ = std::make_unique<SlabLattice>(dec.axis(), n_global_, dec.first_local_plane(), dec.end_local_plane(), spacing_,
                                           first_centre_, settings_.convention, interior_, settings_.stiffness_model,
-                                          settings_.boundary_rule, SlabLattice::Keep(), refine());
+                                          settings_.boundary_rule, SlabLattice::Keep(), refine(), bond_filter());
     // The border planes below and above the owned ones store terms whose energy is not this
     // rank's: windows with just those terms take it off again (see make_correction).
     if (dec.first_local_plane() < first)
@@ -152,6 +149,7 @@ namespace dsem
             ++owned_ranges_.back().second;
           owned_.push_back(s), owned_flags_[s] = 1;
         }
+    check_cracks();
     build_masses();
     build_constraints();
     build_loads();
@@ -205,6 +203,49 @@ namespace dsem
 
   DistributedExplicitSolver::~DistributedExplicitSolver() = default;
 
+  CubicLattice::Point DistributedExplicitSolver::position(const CubicLattice::Index3 &g) const
+  {
+    // As CubicLattice::reference_position of the whole lattice, so that cracks cut the same bonds.
+    return {{first_centre_[0] + g[0] * spacing_, first_centre_[1] + g[1] * spacing_, first_centre_[2] + g[2] * spacing_}};
+  }
+
+  SlabLattice::BondFilter DistributedExplicitSolver::bond_filter() const
+  {
+    if (model_.geometry.cracks.empty())
+      return {};
+    return [this](const CubicLattice::Index3 &a, const CubicLattice::Index3 &b) {
+      const CubicLattice::Point p = position(a), q = position(b);
+      for (const Crack &c : model_.geometry.cracks)
+        if (c.cuts(p, q))
+          return false;
+      return true;
+    };
+  }
+
+  void DistributedExplicitSolver::check_cracks() const
+  {
+    // A crack that cuts no bond of the whole lattice is a mistake in the scene (DsemSystem's
+    // check): each rank looks at the bonds its owned spheres store.
+    for (const Crack &c : model_.geometry.cracks)
+      {
+        int cuts = 0, any = 0;
+        for (std::size_t i = 0; i < owned_.size() && !cuts; ++i)
+          for (int d = 0; d < CubicLattice::n_directions && !cuts; ++d)
+            {
+              const CubicLattice::Index3 g = slab_->global_grid(owned_[i]);
+              const auto &e = CubicLattice::directions()[d];
+              const CubicLattice::Index3 h{{g[0] + e[0], g[1] + e[1], g[2] + e[2]}};
+              if (h[0] >= 0 && h[1] >= 0 && h[2] >= 0 && h[0] < n_global_[0] && h[1] < n_global_[1] && h[2] < n_global_[2])
+                cuts = c.cuts(position(g), position(h));
+            }
+        MPI_Allreduce(&cuts, &any, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+        if (!any)
+          throw InputError("Geometry/cracks", c.text,
+                           "a crack inside the body that crosses at least one bond (this one is outside the body "
+                           "or shorter than the lattice spacing " + text(spacing_) + ")");
+      }
+  }
+
   SlabLattice::Refine DistributedExplicitSolver::refine()
   {
     DsemSystem::LatticeGrid grid;
@@ -229,7 +270,7 @@ namespace dsem
     c->slab = std::make_unique<SlabLattice>(
       dec.axis(), n_global_, first, end, spacing_, first_centre_, settings_.convention, interior_,
       settings_.stiffness_model, settings_.boundary_rule,
-      [=](int, int, int at) { return at >= first_storage && at < end_storage; }, refine());
+      [=](int, int, int at) { return at >= first_storage && at < end_storage; }, refine(), bond_filter());
     const CubicLattice &window = c->slab->lattice();
     c->map.resize(window.n_spheres());
     for (std::size_t s = 0; s < window.n_spheres(); ++s)

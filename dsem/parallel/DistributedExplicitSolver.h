@@ -13,7 +13,8 @@
 // reproducible totals and takes the same decisions (instability stop).
 //
 // Rank 0 writes the run folder: history.csv from reduced values, fields gathered to it.
-// Scope: elastic lattices (objective or classic springs; every boundary rule; stiffness regions),
+// Scope: elastic lattices (objective or classic springs; every boundary rule; stiffness regions;
+// pre-existing cracks),
 // constraints (fixed, displacement, velocity), loads (pressures, region forces, body force),
 // initial velocities, damping none, rayleigh and cundall. check_supported() refuses the rest.
 #pragma once
@@ -110,6 +111,11 @@ namespace dsem
     CubicLattice::Point reference_position(std::size_t local) const;
     // DsemSystem's refinements of the stiffness (seed, calibrated, stiffness regions) for a slab.
     SlabLattice::Refine refine();
+    // Cracks: no bond crosses one (positions of the whole lattice); a crack that cuts nothing is
+    // an InputError (collective).
+    CubicLattice::Point position(const CubicLattice::Index3 &global_grid) const;
+    SlabLattice::BondFilter bond_filter() const;
+    void check_cracks() const;
     std::unique_ptr<Correction> make_correction(int first_storage, int end_storage, int first, int end);
     void build_masses();
     void build_constraints();

@@ -7,7 +7,7 @@ namespace dsem
   SlabLattice::SlabLattice(int axis, const CubicLattice::Index3 &n_global, int first_plane, int end_plane,
                            double spacing, const CubicLattice::Point &first_centre, GeometryConvention convention,
                            const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep,
-                           const Refine &refine)
+                           const Refine &refine, const BondFilter &bonds)
     : axis_(axis), first_plane_(first_plane), end_plane_(end_plane)
   {
     if (first_plane < 0 || end_plane > n_global[axis] || end_plane - first_plane < 2)
@@ -18,7 +18,10 @@ namespace dsem
     CubicLattice::Point origin = first_centre;
     origin[axis] += first_plane * spacing;
     lattice_ = std::make_unique<CubicLattice>(n, spacing, origin, convention);
-    lattice_->create_bonds();
+    if (bonds)
+      lattice_->create_bonds([&](std::size_t a, std::size_t b) { return bonds(global_grid(a), global_grid(b)); });
+    else
+      lattice_->create_bonds();
     stiffness_ = std::make_unique<LatticeStiffness>(*lattice_, interior, model, rule);
     if (refine)
       {

@@ -33,12 +33,14 @@ namespace dsem
     // given the grid index of the box's sphere (0, 0, 0) in the whole lattice; applied before
     // `keep`.
     using Refine = std::function<void(LatticeStiffness &stiffness, const CubicLattice::Index3 &offset)>;
+    // May the spheres at these grid indices of the whole lattice be bonded? (cracks; all by default)
+    using BondFilter = std::function<bool(const CubicLattice::Index3 &a, const CubicLattice::Index3 &b)>;
 
     // axis, n_global, spacing, first_centre: the whole lattice (first_centre: sphere (0, 0, 0)).
     SlabLattice(int axis, const CubicLattice::Index3 &n_global, int first_plane, int end_plane, double spacing,
                 const CubicLattice::Point &first_centre, GeometryConvention convention,
                 const SpringConstants &interior, StiffnessModel model, BoundaryRule rule, const Keep &keep = {},
-                const Refine &refine = {});
+                const Refine &refine = {}, const BondFilter &bonds = {});
     SlabLattice(const SlabLattice &) = delete; // the stiffness refers to the lattice
     SlabLattice &operator=(const SlabLattice &) = delete;
 
@@ -48,8 +50,14 @@ namespace dsem
     int first_plane() const { return first_plane_; }
     int end_plane() const { return end_plane_; }
     int axis() const { return axis_; }
-    // Global plane of a local sphere.
+    // Global plane and grid index of a local sphere.
     int plane_of(std::size_t s) const { return lattice_->grid_index(s)[axis_] + first_plane_; }
+    CubicLattice::Index3 global_grid(std::size_t s) const
+    {
+      CubicLattice::Index3 g = lattice_->grid_index(s);
+      g[axis_] += first_plane_;
+      return g;
+    }
 
   private:
     int axis_, first_plane_, end_plane_;

@@ -1,6 +1,7 @@
 // What DistributedExplicitSolver refuses (one process, no MPI calls): every scene feature that is
 // not distributed is an InputError naming its parameter and saying it runs on one MPI rank only;
-// the supported ones (damping none, rayleigh, cundall; every boundary rule; stiffness regions) pass.
+// the supported ones (damping none, rayleigh, cundall; every boundary rule; stiffness regions;
+// cracks) pass.
 #include "DsemTestSupport.h"
 
 #include "dsem/base/InputError.h"
@@ -22,6 +23,7 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
   {
     Model m = base;
     m.stiffness_regions.push_back({Region::parse("box(0, 0, 0, 0.01, 0.01, 0.01)"), 2});
+    m.geometry.cracks.push_back(Crack::parse("slit(0.01, 0.01, 0.02, 0.01)"));
     EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(m, settings));
   }
   for (const Damping d : {Damping::none, Damping::rayleigh, Damping::cundall})
@@ -38,7 +40,6 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
     {"Analysis/type", [](Model &m, DsemSettings &) { m.analysis.type = Analysis::Type::static_solve; }},
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::j2; }},
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::spring; }},
-    {"Geometry/cracks", [](Model &m, DsemSettings &) { m.geometry.cracks.push_back(Crack::parse("slit(0.01, 0.01, 0.02, 0.01)")); }},
     {"DSEM/Fracture/critical stretch", [](Model &, DsemSettings &s) { s.critical_stretch = 0.01; }},
     {"DSEM/Fracture/critical plastic strain", [](Model &, DsemSettings &s) { s.critical_plastic_strain = 0.1; }},
     {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }},

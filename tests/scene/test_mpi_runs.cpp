@@ -253,13 +253,21 @@ TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
   expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
 }
 
-TEST(MpiRuns, DsemBoundaryRulesAndStiffnessRegionsOnTwoRanksEqualOneRank)
+TEST(MpiRuns, DsemSeedAndCalibratedRulesOnTwoRanksEqualOneRank)
 {
   // The refinements of DsemSystem on slabs: seed class factors (sphere classes next to the cut),
-  // calibrated in-plane factors per layer of the thinnest direction (y here, 7 layers), and
-  // stiffness regions crossing the cut plane.
+  // calibrated in-plane factors per layer of the thinnest direction (y here, 7 layers).
   expect_ranks_equal_one_rank(2, "seed", "--set 'DSEM/boundary rule = seed'");
   expect_ranks_equal_one_rank(2, "calibrated", "--set 'DSEM/boundary rule = calibrated'");
+}
+
+TEST(MpiRuns, DsemCracksAndStiffnessRegionsOnTwoRanksEqualOneRank)
+{
+  // Cracks: a slit along the bar through the cut plane, and a crack across the bar between the
+  // planes at z = 0.030 and 0.031 (next to the cut between ranks at 0.030).
+  expect_ranks_equal_one_rank(2, "cracks",
+                              "--set 'Geometry/cracks = slit(0.002, 0.0035, 0.005, 0.0035); "
+                              "rectangle(0.0035, 0.003, 0.0305, 0, 0, 1, 1, 0, 0, 0.002, 0.002)'");
   expect_ranks_equal_one_rank(2, "stiffness_regions",
                               "--set 'Material/stiffness regions = box(0, 0, 0.02, 0.007, 0.003, 0.04) : 3; "
                               "box(0, 0, 0.029, 0.007, 0.006, 0.031) : 0.5'");
@@ -299,6 +307,12 @@ TEST(MpiRuns, DsemFeaturesThatRunOnOneRankOnlyAreRefusedOnTwoRanks)
       EXPECT_NE(r.output.find("one MPI rank only"), std::string::npos) << r.output;
       EXPECT_FALSE(fs::exists(out)) << options;
     }
+  // Bad input found by the ranks together: a crack inside the body too short to cut a bond.
+  fs::remove_all(out);
+  auto bad = run_on_two_ranks("run " + scene + " --set 'Geometry/cracks = slit(0.00345, 0.0032, 0.00355, 0.0032)' --out " + out.string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_EQ(count(bad.output, "dsemfem: error"), 1u) << bad.output;
+  EXPECT_NE(bad.output.find("crosses at least one bond"), std::string::npos) << bad.output;
   // More ranks than lattice planes along the longest axis.
   fs::remove_all(out);
   const auto r = run_on_ranks(3, "run " + scene + " --set 'Geometry/size = 0.001, 0.001, 0.001' --out " + out.string());
