@@ -83,9 +83,6 @@ namespace dsem
              "0 on several MPI ranks: DSEM fracture is not distributed");
     if (settings.contact)
       refuse("DSEM/Contact/enabled", "true", "false on several MPI ranks: DSEM contact is not distributed");
-    if (settings.damping == Damping::adaptive)
-      refuse("DSEM/Dynamics/damping", "adaptive",
-             "none, rayleigh or cundall on several MPI ranks: adaptive damping is not distributed");
   }
 
   DistributedExplicitSolver::DistributedExplicitSolver(const Model &model, const DsemSettings &settings)
@@ -196,7 +193,8 @@ namespace dsem
 
     has_loads_ = !model_.loads.pressures.empty() || !model_.loads.forces.empty() || model_.loads.body_force[0] != 0 ||
                  model_.loads.body_force[1] != 0 || model_.loads.body_force[2] != 0;
-    keeps_old_force_ = settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0;
+    keeps_old_force_ = settings_.damping == Damping::adaptive ||
+                       (settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0);
     // A whole number of steps to the end time (DsemSimulation::run_dynamic).
     dt_ = analysis.end_time / std::ceil(analysis.end_time / time_step_ - 1e-9);
   }
@@ -578,7 +576,7 @@ namespace dsem
   }
 
   template <Damping damping>
-  void DistributedExplicitSolver::kick_free(KickSums &sums)
+  void DistributedExplicitSolver::kick_free(double c_adaptive, KickSums &sums)
   {
     // ExplicitIntegrator::kick_free on the owned spheres.
     const double dt = dt_, alpha = settings_.rayleigh_alpha, beta = settings_.rayleigh_beta;
@@ -608,12 +606,18 @@ namespace dsem
                   const double v_mid = 0.5 * (v_minus + v_plus);
                   diss += fixed ? 0.0 : dt * (alpha * mass_[s] * v_mid * v_mid - f_beta * v_mid);
                 }
-              else
+              else if constexpr (damping == Damping::cundall)
                 {
                   const double sign = v_minus > 0 ? 1.0 : (v_minus < 0 ? -1.0 : 0.0);
                   const double f_damp = -cundall * std::abs(F) * sign;
                   v_plus = v_minus + dt * (F + f_damp) * inv_mass_[s];
                   diss -= fixed ? 0.0 : dt * f_damp * 0.5 * (v_minus + v_plus);
+                }
+              else
+                {
+                  v_plus = ((2 - c_adaptive * dt) * v_minus + 2 * dt * F * inv_mass_[s]) / (2 + c_adaptive * dt);
+                  const double v_mid = 0.5 * (v_minus + v_plus);
+                  diss += fixed ? 0.0 : dt * c_adaptive * mass_[s] * v_mid * v_mid;
                 }
               w += 0.5 * external * dt * v_minus;
               if (fixed)
@@ -630,11 +634,32 @@ namespace dsem
   DistributedExplicitSolver::KickSums DistributedExplicitSolver::kick()
   {
     KickSums sums;
+    // Adaptive dynamic relaxation (ExplicitIntegrator::kick): the damping from the local
+    // stiffness estimate summed over all ranks, so every rank uses the same coefficient.
+    double c_adaptive = 0;
+    if (settings_.damping == Damping::adaptive)
+      {
+        std::vector<double> local(2, 0.0);
+        for (int d = 0; d < 3; ++d)
+          for (std::size_t s : owned_)
+            {
+              const double u = u_.component(d)[s], v = v_.component(d)[s];
+              if (constrained_[3 * s + d] || v == 0.0)
+                continue;
+              const double k = -(f_int_.component(d)[s] - f_int_old_.component(d)[s]) * inv_mass_[s] / (dt_ * v);
+              local[0] += u * u * k;
+              local[1] += u * u;
+            }
+        const std::vector<double> total = sum_over_ranks(local);
+        if (total[1] > 0 && total[0] > 0)
+          c_adaptive = std::min(2.0 * std::sqrt(total[0] / total[1]), 1.9 / dt_);
+      }
     switch (settings_.damping)
       {
-      case Damping::rayleigh: kick_free<Damping::rayleigh>(sums); break;
-      case Damping::cundall: kick_free<Damping::cundall>(sums); break;
-      default: kick_free<Damping::none>(sums); break;
+      case Damping::rayleigh: kick_free<Damping::rayleigh>(c_adaptive, sums); break;
+      case Damping::cundall: kick_free<Damping::cundall>(c_adaptive, sums); break;
+      case Damping::adaptive: kick_free<Damping::adaptive>(c_adaptive, sums); break;
+      default: kick_free<Damping::none>(c_adaptive, sums); break;
       }
     // Supports as in ExplicitIntegrator::kick: prescribed motion over the coming step, reactions
     // with the inertia of that motion.

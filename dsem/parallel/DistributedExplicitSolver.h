@@ -16,7 +16,8 @@
 // Scope: elastic lattices (objective or classic springs; every boundary rule; stiffness regions;
 // pre-existing cracks),
 // constraints (fixed, displacement, velocity), loads (pressures, region forces, body force),
-// initial velocities, damping none, rayleigh and cundall. check_supported() refuses the rest.
+// initial velocities, every damping (none, rayleigh, cundall, adaptive). check_supported()
+// refuses the rest.
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -132,7 +133,7 @@ namespace dsem
       double work = 0, dissipation = 0, kinetic = 0, kinetic_staggered = 0, kinetic_constrained = 0;
     };
     template <Damping damping>
-    void kick_free(KickSums &sums);
+    void kick_free(double c_adaptive, KickSums &sums);
     KickSums kick();
     void check_stability() const;
     // Sum over ranks in rank order (identical on every rank).

@@ -1,7 +1,6 @@
 // What DistributedExplicitSolver refuses (one process, no MPI calls): every scene feature that is
 // not distributed is an InputError naming its parameter and saying it runs on one MPI rank only;
-// the supported ones (damping none, rayleigh, cundall; every boundary rule; stiffness regions;
-// cracks) pass.
+// the supported ones (every damping and boundary rule, stiffness regions, cracks) pass.
 #include "DsemTestSupport.h"
 
 #include "dsem/base/InputError.h"
@@ -26,7 +25,7 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
     m.geometry.cracks.push_back(Crack::parse("slit(0.01, 0.01, 0.02, 0.01)"));
     EXPECT_NO_THROW(DistributedExplicitSolver::check_supported(m, settings));
   }
-  for (const Damping d : {Damping::none, Damping::rayleigh, Damping::cundall})
+  for (const Damping d : {Damping::none, Damping::rayleigh, Damping::cundall, Damping::adaptive})
     {
       DsemSettings s = settings;
       s.damping = d;
@@ -42,8 +41,7 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::spring; }},
     {"DSEM/Fracture/critical stretch", [](Model &, DsemSettings &s) { s.critical_stretch = 0.01; }},
     {"DSEM/Fracture/critical plastic strain", [](Model &, DsemSettings &s) { s.critical_plastic_strain = 0.1; }},
-    {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }},
-    {"DSEM/Dynamics/damping", [](Model &, DsemSettings &s) { s.damping = Damping::adaptive; }}};
+    {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }}};
   for (const auto &[parameter, change] : refused)
     {
       Model m = base;

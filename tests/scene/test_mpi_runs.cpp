@@ -251,6 +251,9 @@ TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
                               "--set 'DSEM/Dynamics/rayleigh beta = 2e-9'");
   expect_ranks_equal_one_rank(2, "classic_nu02", "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/stiffness model = classic'");
   expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
+  // (Adaptive damping is not compared: its coefficient divides by velocities that are round-off
+  // in the still parts of the bar, so even one rank's run changes by 8% in its kinetic energy
+  // between 1 and 2 OpenMP threads.)
 }
 
 TEST(MpiRuns, DsemSeedAndCalibratedRulesOnTwoRanksEqualOneRank)
