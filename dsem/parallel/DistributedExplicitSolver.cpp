@@ -587,7 +587,7 @@ namespace dsem
         const double *fi = f_int_.component(d).data();
         const double *fe = has_loads_ ? f_ext_.component(d).data() : nullptr;
         const double *fo = keeps_old_force_ ? f_int_old_.component(d).data() : nullptr;
-        double diss = 0, ke = 0, kes = 0, w = 0;
+        double diss = 0, ke = 0, kes = 0, w = 0, w_next = 0;
         for (const auto &[begin, end] : owned_ranges_)
           for (std::size_t s = begin; s < end; ++s)
             {
@@ -625,9 +625,11 @@ namespace dsem
               const double mean = 0.5 * (v_minus + v_plus);
               ke += 0.5 * mass_[s] * mean * mean;
               kes += 0.5 * mass_[s] * v_minus * v_plus;
+              w_next += 0.5 * external * dt * v_plus;
               v[s] = v_plus;
             }
         sums.dissipation += diss, sums.kinetic += ke, sums.kinetic_staggered += kes, sums.work += w;
+        sums.pending_work += w_next;
       }
   }
 
@@ -679,6 +681,7 @@ namespace dsem
         const double external = has_loads_ ? f_ext_.component(d)[s] : 0.0;
         reaction_[c] = mass_[s] * acceleration - f_int_.component(d)[s] - external;
         v_constrained_old_[c] = v;
+        sums.pending_work += 0.5 * ((reaction_[c] + external) * v - external * v_minus) * dt;
         const double mean = 0.5 * (v_minus + v);
         sums.kinetic += 0.5 * mass_[s] * (mean * mean - v_minus * v_minus);
         sums.kinetic_staggered += 0.5 * mass_[s] * (v_minus * v - v_minus * v_minus);
@@ -726,7 +729,8 @@ namespace dsem
       v_constrained_old_[c] = v_.component(constraints_[c].dof % 3)[constraints_[c].dof / 3];
     const KickSums k = kick();
     const std::vector<double> total =
-      sum_over_ranks({strain, kinetic, k.kinetic, k.kinetic_staggered, k.kinetic_constrained});
+      sum_over_ranks({strain, kinetic, k.kinetic, k.kinetic_staggered, k.kinetic_constrained, k.pending_work});
+    pending_work_ = total[5];
     energies_ = EnergyBalance{};
     energies_.strain = total[0];
     energies_.kinetic = total[2];
@@ -768,7 +772,8 @@ namespace dsem
     const double strain = compute_forces();
     const KickSums k = kick();
     const std::vector<double> total = sum_over_ranks(
-      {strain, work + k.work, k.dissipation, k.kinetic, k.kinetic_staggered, k.kinetic_constrained});
+      {strain, work + k.work, k.dissipation, k.kinetic, k.kinetic_staggered, k.kinetic_constrained, k.pending_work});
+    pending_work_ = total[6];
     energies_.strain = total[0];
     energies_.kinetic = total[3];
     energies_.kinetic_staggered = total[4];
@@ -786,8 +791,9 @@ namespace dsem
     // The totals are the same on every rank, so all ranks stop together.
     const double positive_energy = kinetic_free_ + std::abs(energies_.strain);
     const double limit = settings_.energy_growth_limit;
+    const double energy_in = energies_.energy_in + std::abs(pending_work_);
     const bool finite = std::isfinite(positive_energy) && std::isfinite(energies_.kinetic);
-    if (finite && !(positive_energy > limit * energies_.energy_in))
+    if (finite && !(positive_energy > limit * energy_in))
       return;
     // The sphere with the largest (or a non-finite) velocity over all ranks.
     double local[2] = {-1, 0};
@@ -813,7 +819,7 @@ namespace dsem
     out << "unstable explicit integration at step " << n_steps_ << " (t = " << time_ << "): ";
     if (finite)
       out << "the energy of the lattice (" << positive_energy << " J) exceeds " << limit << " x the energy put in ("
-          << energies_.energy_in << " J)";
+          << energy_in << " J)";
     else
       out << "non-finite velocities or energy";
     out << "; worst sphere " << worst << " at grid (" << g[0] << ", " << g[1] << ", " << g[2] << "), x = ("

@@ -131,6 +131,7 @@ namespace dsem
     struct KickSums
     {
       double work = 0, dissipation = 0, kinetic = 0, kinetic_staggered = 0, kinetic_constrained = 0;
+      double pending_work = 0; // the half of the load work the next drift counts (instability check)
     };
     template <Damping damping>
     void kick_free(double c_adaptive, KickSums &sums);
@@ -177,6 +178,7 @@ namespace dsem
     std::vector<double> reaction_, v_constrained_old_;
     EnergyBalance energies_;
     double kinetic_free_ = 0;
+    double pending_work_ = 0; // as ExplicitIntegrator: load work of the last kick not yet counted
     double drift_work_ = 0; // this rank's drift half of the step's work (summed with the kick's)
   };
 } // namespace dsem

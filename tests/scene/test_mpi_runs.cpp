@@ -237,19 +237,22 @@ TEST(MpiRuns, DsemDynamicSceneOnTwoRanksEqualsOneRank)
 {
   // Objective springs at nu = 0.3 (volumetric cells), undamped: the scene as it is.
   expect_ranks_equal_one_rank(2, "objective_nu03", "");
+  // From rest under loads that ramp from zero: no load work is counted after the first step, which
+  // the instability check must not take for an energy blow-up (on one rank or on two).
+  expect_ranks_equal_one_rank(2, "from_rest", "--set 'Initial conditions/velocity = '");
 }
 
 TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
 {
   // Tangential cell terms (nu = 0.2) with the uniform rule (their coefficients next to the cut
   // depend on the cells beyond the ghost plane) and Rayleigh damping; classic springs.
-  // Cundall damping only between 2 and 3 ranks: the one-rank integrator's Cundall kick crashes in
-  // this build (a fault of ExplicitIntegrator::kick_free<cundall>, on main too, independent of MPI).
+  // Cundall damping, also between 2 and 3 ranks.
   expect_ranks_equal_one_rank(2, "objective_nu02_uniform_rayleigh",
                               "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/boundary rule = uniform' "
                               "--set 'DSEM/Dynamics/damping = rayleigh' --set 'DSEM/Dynamics/rayleigh alpha = 2e4' "
                               "--set 'DSEM/Dynamics/rayleigh beta = 2e-9'");
   expect_ranks_equal_one_rank(2, "classic_nu02", "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/stiffness model = classic'");
+  expect_ranks_equal_one_rank(2, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
   expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
   // (Adaptive damping is not compared: its coefficient divides by velocities that are round-off
   // in the still parts of the bar, so even one rank's run changes by 8% in its kinetic energy
