@@ -6,6 +6,7 @@ add_library(coupling
   HybridStaticSolver.cpp
   HybridOutput.cpp
   HybridDynamics.cpp
+  HybridCheckpoint.cpp
 )
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(coupling)

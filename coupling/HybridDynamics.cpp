@@ -303,6 +303,28 @@ namespace coupling
     time_ += dt;
   }
 
+  HybridDynamics::State HybridDynamics::state() const
+  {
+    State s;
+    s.time = time_, s.energy_time = energy_time_, s.external_work = external_work_, s.started = started_;
+    s.u_fem = u_fem_, s.v_fem = v_fem_;
+    s.u_dsem = problem_.dsem_displacement(), s.v_dsem = v_dsem_;
+    s.fem_kinetic = fem_kinetic_, s.fem_strain = fem_strain_, s.dsem_kinetic = dsem_kinetic_, s.dsem_strain = dsem_strain_;
+    s.energies = energies_;
+    return s;
+  }
+
+  void HybridDynamics::restore(const State &s)
+  {
+    time_ = s.time, energy_time_ = s.energy_time, external_work_ = s.external_work, started_ = s.started;
+    energies_ = s.energies;
+    if (!problem_.is_root())
+      return;
+    u_fem_ = s.u_fem, v_fem_ = s.v_fem;
+    problem_.dsem_displacement() = s.u_dsem, v_dsem_ = s.v_dsem;
+    fem_kinetic_ = s.fem_kinetic, fem_strain_ = s.fem_strain, dsem_kinetic_ = s.dsem_kinetic, dsem_strain_ = s.dsem_strain;
+  }
+
   double HybridDynamics::energy_in(const std::function<bool(const std::array<double, 3> &)> &inside) const
   {
     double e = 0;

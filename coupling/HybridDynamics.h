@@ -77,6 +77,23 @@ namespace coupling
     // max |u_D,tied - G u_F| over the tied spheres (root).
     double constraint_violation() const;
 
+    // Everything advance() carries from one FE step to the next, on root (checkpoints): time,
+    // whether the leapfrog start is done, FE displacement and half-step velocity, the lattice's
+    // displacement and substep velocity, the work of the loads and the energies of the last step.
+    struct State
+    {
+      double time = 0, energy_time = 0, external_work = 0;
+      bool started = false;
+      std::vector<double> u_fem, v_fem;
+      dsem::VectorField u_dsem, v_dsem;
+      std::vector<double> fem_kinetic, fem_strain, dsem_kinetic, dsem_strain;
+      Energies energies;
+    };
+    State state() const;
+    // Root: continue from a state of this problem (sizes checked by the caller). Other ranks:
+    // only the time (they keep it for the collective FE loads).
+    void restore(const State &state);
+
     const std::vector<double> &fem_displacement() const { return u_fem_; }
     const std::vector<double> &fem_velocity() const { return v_fem_; }
     const std::vector<std::array<double, 3>> &fem_points() const { return fem_points_; }

@@ -310,6 +310,13 @@ namespace coupling
     return report;
   }
 
+  void HybridStaticSolver::restore(const dsem::LatticeState &committed, const std::vector<double> &lattice_residual)
+  {
+    committed_ = committed;
+    trial_ = committed;
+    lattice_residual_ = lattice_residual;
+  }
+
   std::array<double, 3> HybridStaticSolver::lattice_reaction(const std::vector<std::size_t> &spheres) const
   {
     std::array<double, 3> f{{0, 0, 0}};

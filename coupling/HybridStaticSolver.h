@@ -78,6 +78,10 @@ namespace coupling
     bool is_plastic() const { return fem_plastic_ || dsem_plastic_; }
     // Root: the lattice's committed plastic state (empty without plasticity).
     const dsem::LatticeState &lattice_state() const { return committed_; }
+    // Checkpoints: the lattice's committed state and residual of a converged step (root; the FE
+    // state and the lattice displacement live in the problem). Nothing else carries over between
+    // load steps: the factorisation is the reference one, or rebuilt at every iteration (J2 FE).
+    void restore(const dsem::LatticeState &committed, const std::vector<double> &lattice_residual);
 
   private:
     void build_reduced_system();

@@ -118,6 +118,34 @@ namespace fem
     initialized_ = true;
   }
 
+  ExplicitDynamics::State ExplicitDynamics::state() const
+  {
+    State s;
+    for (const auto &[vector, values] : {std::pair{&velocity_, &s.velocity}, std::pair{&acceleration_, &s.acceleration},
+                                         std::pair{&internal_force_, &s.internal_force},
+                                         std::pair{&external_force_, &s.external_force}})
+      values->assign(vector->begin(), vector->end());
+    s.energies = energies_;
+    s.n_steps = n_steps_;
+    return s;
+  }
+
+  void ExplicitDynamics::restore(const State &s)
+  {
+    const std::size_t n = constrained_.size();
+    for (const auto &[values, vector] : {std::pair{&s.velocity, &velocity_}, std::pair{&s.acceleration, &acceleration_},
+                                         std::pair{&s.internal_force, &internal_force_},
+                                         std::pair{&s.external_force, &external_force_}})
+      {
+        AssertThrow(values->size() == n, ExcMessage("explicit dynamics state of the wrong size"));
+        std::copy(values->begin(), values->end(), vector->begin());
+      }
+    residual_ = problem_.residual();
+    energies_ = s.energies;
+    n_steps_ = s.n_steps;
+    initialized_ = true;
+  }
+
   void ExplicitDynamics::advance()
   {
     AssertThrow(initialized_, ExcMessage("call initialize() first"));

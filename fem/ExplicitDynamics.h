@@ -56,6 +56,19 @@ namespace fem
     // between outputs and do not touch them).
     void synchronize_stresses();
 
+    // What a checkpoint holds besides the problem's own state (solution, residual, time, history):
+    // the owned entries of velocity, acceleration and the internal and external forces of the
+    // current step (the next step's work sums and stiffness damping need them), energies, steps.
+    struct State
+    {
+      std::vector<double> velocity, acceleration, internal_force, external_force;
+      Energies energies;
+      unsigned long n_steps = 0;
+    };
+    State state() const;
+    // Instead of initialize(): continue from a state (the problem's state restored first).
+    void restore(const State &state);
+
     const VectorType &velocity() const { return velocity_; }
     const VectorType &acceleration() const { return acceleration_; }
     const Energies &energies() const { return energies_; }

@@ -1,16 +1,28 @@
-// Checkpoints of static FEM runs (HDF5, through dsem::CheckpointFile): the converged state after
-// a load step -- solution, residual (the reactions), the quadrature-point history (plastic
-// strain, equivalent plastic strain and stress at every point), the plastic dissipation and the
-// static solver's work accounting -- with a fingerprint of the discretisation and the model.
-// One MPI rank in this version (the vectors and cells are stored in the rank's own order).
+// Checkpoints of FEM runs (HDF5, through dsem::CheckpointFile), with a fingerprint of the
+// discretisation and the model:
+//  - static runs: the converged state after a load step -- solution, residual (the reactions),
+//    the quadrature-point history (plastic strain, equivalent plastic strain and stress at every
+//    point), the plastic dissipation and the static solver's work accounting;
+//  - explicit runs: the same problem state plus velocity, acceleration, the step's internal and
+//    external forces, the energy sums and the step count (ExplicitDynamics::State).
+// The problem-state pieces are public so that hybrid checkpoints (coupling/) store their FE side
+// the same way. One MPI rank in this version (the vectors and cells are stored in the rank's own
+// order).
 #pragma once
 
+#include "fem/ExplicitDynamics.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
 
 #include <filesystem>
 #include <string>
 #include <vector>
+
+namespace dsem
+{
+  class CheckpointFile;
+  struct Analysis;
+} // namespace dsem
 
 namespace fem
 {
@@ -25,6 +37,9 @@ namespace fem
       std::vector<double> point_history; // per locally owned cell and point: eps_p (6), alpha, sigma (6)
       double plastic_dissipation = 0;
       StaticSolver::History solver;
+      ExplicitDynamics::State dynamics; // explicit runs
+      double time_step = 0;             // explicit runs
+      std::vector<double> run;          // the runner's statistics over the steps so far (explicit runs)
     };
 
     // What a checkpoint must match: mesh, element, DoFs, material, supports and loads (not the end
@@ -37,5 +52,26 @@ namespace fem
     static Content read(const std::filesystem::path &file, const SolidMechanicsProblem &problem);
     // Puts a checkpoint's state into the problem and the solver.
     static void restore(const Content &content, SolidMechanicsProblem &problem, StaticSolver &solver);
+
+    // Explicit runs (another format: a static checkpoint is refused by an explicit scene and the
+    // reverse). The fingerprint adds density, Rayleigh damping and the time step; `run` is stored
+    // as given.
+    static void write(const std::filesystem::path &file, const SolidMechanicsProblem &problem,
+                      const ExplicitDynamics &dynamics, const std::vector<double> &run);
+    static Content read_explicit(const std::filesystem::path &file, const SolidMechanicsProblem &problem,
+                                 double time_step);
+    static void restore(const Content &content, SolidMechanicsProblem &problem, ExplicitDynamics &dynamics);
+
+    // ---- pieces for checkpoints holding an FE problem among other state ----------------------
+    // Datasets solution, residual and point_history (time and plastic dissipation are the
+    // caller's scalars). Throws dsem::InputError (--restart) on several ranks.
+    static void write_problem(dsem::CheckpointFile &file, const SolidMechanicsProblem &problem);
+    // Fills content.solution, residual and point_history, checking their sizes.
+    static void read_problem(const dsem::CheckpointFile &file, const SolidMechanicsProblem &problem, Content &content);
+    // Solution, residual, time, plastic dissipation and the history (committed = trial).
+    static void restore_problem(const Content &content, SolidMechanicsProblem &problem);
+    // Load step k of `analysis` (end time / load steps) that the checkpoint time t equals, 1 <= k
+    // < load steps; otherwise dsem::InputError naming --restart and the steps.
+    static std::size_t load_step_at(double t, const dsem::Analysis &analysis, const std::string &file);
   };
 } // namespace fem

@@ -146,21 +146,26 @@ namespace dsemfem
   void FemRunner::restart_from(const std::string &checkpoint)
   {
     const dsem::Analysis &analysis = problem_->model().analysis;
-    if (analysis.type == dsem::Analysis::Type::dynamic)
-      throw dsem::InputError("--restart", checkpoint,
-                             "a static FEM scene (explicit FEM runs are not checkpointed in this version)");
     if (buckling_)
       throw dsem::InputError("--restart", checkpoint, "a scene without Buckling/enabled (a buckling analysis is one solve)");
     auto restart = std::make_unique<Restart>();
-    restart->content = fem::FemCheckpoint::read(checkpoint, *problem_);
     restart->file = checkpoint;
-    const double t = restart->content.time, dt = analysis.end_time / double(analysis.n_load_steps);
-    const double k = std::round(t / dt);
-    if (std::abs(k * dt - t) > 1e-12 * analysis.end_time || k < 1 || k >= double(analysis.n_load_steps))
-      throw dsem::InputError("--restart", checkpoint,
-                             "a checkpoint at one of this scene's load steps before its end (it is at t = " + format(t) +
-                               "; the steps are multiples of " + format(dt) + " up to " + format(analysis.end_time) + ")");
-    restart->step = static_cast<std::size_t>(k);
+    if (analysis.type == dsem::Analysis::Type::dynamic)
+      {
+        restart->content = fem::FemCheckpoint::read_explicit(checkpoint, *problem_, time_step_);
+        const auto n = static_cast<std::size_t>(std::llround(analysis.end_time / time_step_));
+        if (restart->content.step >= n)
+          throw dsem::InputError("--restart", checkpoint,
+                                 "a checkpoint before the scene's end time " + format(analysis.end_time) +
+                                   " s (it is at step " + std::to_string(restart->content.step) + " of " +
+                                   std::to_string(n) + ", t = " + format(restart->content.time) + " s)");
+        restart->step = restart->content.step;
+      }
+    else
+      {
+        restart->content = fem::FemCheckpoint::read(checkpoint, *problem_);
+        restart->step = fem::FemCheckpoint::load_step_at(restart->content.time, analysis, checkpoint);
+      }
     restart_ = std::move(restart);
   }
 
@@ -444,14 +449,25 @@ namespace dsemfem
     const dsem::Analysis &analysis = p.model().analysis;
     const dsem::OutputSettings &out = p.model().output;
     fem::ExplicitDynamics dynamics(p, time_step_);
-    dynamics.initialize();
+    std::size_t first_step = 1;
+    double worst_balance = 0;
+    if (restart_)
+      {
+        fem::FemCheckpoint::restore(restart_->content, p, dynamics);
+        first_step = restart_->step + 1;
+        worst_balance = restart_->content.run.empty() ? 0.0 : restart_->content.run[0];
+      }
+    else
+      dynamics.initialize();
     const std::size_t n = static_cast<std::size_t>(std::llround(analysis.end_time / time_step_));
     if (is_root_)
       folder.message("explicit dynamics: time step " + format(time_step_) + " s (stability limit " +
                      format(critical_time_step_) + " s), " + std::to_string(n) + " steps");
+    if (restart_ && is_root_)
+      folder.message("restart from " + restart_->file + " at step " + std::to_string(restart_->step) +
+                     " (t = " + format(p.time()) + ")");
     const auto start = Clock::now();
     dsem::ProgressLine progress("fem dynamic", analysis.end_time);
-    double worst_balance = 0;
     auto energies = [&]() {
       const fem::ExplicitDynamics::Energies &d = dynamics.energies();
       EnergyRow e;
@@ -473,13 +489,19 @@ namespace dsemfem
       if (fields)
         record_fields(folder, t);
     };
-    snapshot(0, p.time(), true, true);
-    for (std::size_t k = 1; k <= n; ++k)
+    snapshot(first_step - 1, p.time(), true, true);
+    // Checkpoints with every field output (one rank: see FemCheckpoint), after the snapshot has
+    // brought the stresses up to date.
+    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
+    for (std::size_t k = first_step; k <= n; ++k)
       {
         dynamics.advance();
         const double balance = dynamics.energies().relative_balance();
         worst_balance = std::max(worst_balance, std::abs(dynamics.energies().balance()));
-        snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), is_output_step(k, n, out.n_field_outputs));
+        const bool fields = is_output_step(k, n, out.n_field_outputs);
+        snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), fields);
+        if (fields && checkpoints)
+          fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, dynamics, {worst_balance});
         progress.update(k, p.time(), "energy error " + format(balance));
       }
     progress.finish(n, p.time());

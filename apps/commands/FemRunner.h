@@ -34,8 +34,9 @@ namespace dsemfem
     static std::unique_ptr<SceneRunner> make(const Scene &scene);
     ~FemRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
-    // Static scenes on one rank: continue from a checkpoint.h5 of an earlier run of this scene at
-    // one of this scene's load steps. Throws dsem::InputError.
+    // Static and explicit scenes on one rank: continue from a checkpoint.h5 of an earlier run of
+    // this scene (static: at one of this scene's load steps; explicit: with the same time step,
+    // before the end). Throws dsem::InputError.
     void restart_from(const std::string &checkpoint) override;
 
     // One BLAS thread per MPI rank unless the user chose a number: the direct solver's dense

@@ -5,6 +5,7 @@
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
+#include "coupling/HybridCheckpoint.h"
 #include "coupling/HybridDynamics.h"
 #include "coupling/HybridOutput.h"
 #include "coupling/HybridProblem.h"
@@ -90,7 +91,35 @@ namespace dsemfem
       }
   }
 
+  struct HybridRunner::Restart
+  {
+    coupling::HybridCheckpoint::Content content;
+    std::size_t step = 0; // the step of this scene the checkpoint is at
+    std::string file;
+  };
+
   HybridRunner::~HybridRunner() = default;
+
+  void HybridRunner::restart_from(const std::string &checkpoint)
+  {
+    const dsem::Analysis &analysis = problem_->model().analysis;
+    auto restart = std::make_unique<Restart>();
+    restart->file = checkpoint;
+    restart->content = coupling::HybridCheckpoint::read(checkpoint, *problem_, dynamics_.get());
+    if (dynamics_)
+      {
+        const auto n = static_cast<std::size_t>(std::ceil(analysis.end_time / dynamics_->fem_time_step() - 1e-9));
+        if (restart->content.step >= n)
+          throw dsem::InputError("--restart", checkpoint,
+                                 "a checkpoint before the scene's end time " + format(analysis.end_time) +
+                                   " s (it is at FE step " + std::to_string(restart->content.step) + " of " +
+                                   std::to_string(n) + ", t = " + format(restart->content.time) + " s)");
+        restart->step = restart->content.step;
+      }
+    else
+      restart->step = fem::FemCheckpoint::load_step_at(restart->content.time, analysis, checkpoint);
+    restart_ = std::move(restart);
+  }
 
   void HybridRunner::run(dsem::RunFolder &folder, nlohmann::json &summary)
   {
@@ -223,12 +252,30 @@ namespace dsemfem
     };
 
     const std::size_t n = model.analysis.n_load_steps;
-    const auto start = Clock::now();
-    record(0, 0.0, 0, 0.0, true);
-    dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
     unsigned int total_iterations = 0, max_iterations = 0;
     double worst_residual = 0;
-    for (std::size_t k = 1; k <= n; ++k)
+    std::size_t first_step = 1;
+    if (restart_)
+      {
+        coupling::HybridCheckpoint::restore(restart_->content, p, *solver_);
+        first_step = restart_->step + 1;
+        const std::vector<double> &run = restart_->content.run;
+        if (run.size() == 3)
+          {
+            total_iterations = static_cast<unsigned int>(run[0]);
+            max_iterations = static_cast<unsigned int>(run[1]);
+            worst_residual = run[2];
+          }
+        if (root)
+          folder.message("restart from " + restart_->file + " at load step " + std::to_string(restart_->step) +
+                         " (t = " + format(fem.time()) + ")");
+      }
+    // Checkpoints with every field output (one rank: see HybridCheckpoint).
+    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
+    const auto start = Clock::now();
+    record(first_step - 1, fem.time(), 0, 0.0, true);
+    dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
+    for (std::size_t k = first_step; k <= n; ++k)
       {
         const double t = model.analysis.end_time * double(k) / n;
         const coupling::HybridStaticSolver::Report report = solver_->solve(t);
@@ -239,6 +286,9 @@ namespace dsemfem
         const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
         if (history_step || field_step)
           record(k, t, report.iterations, report.residual, field_step);
+        if (field_step && checkpoints)
+          coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, *solver_, k,
+                                            {double(total_iterations), double(max_iterations), worst_residual});
         progress.update(k, t, std::to_string(report.iterations) + " it, residual " + format(report.residual));
         if (root && n <= 50)
           folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +
@@ -339,8 +389,27 @@ namespace dsemfem
             if (inside(iv.region, lat.reference_position(s)))
               vd.set(s, iv.value);
         }
-    if (root)
+    std::size_t first_step = 1;
+    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0, scale = 0;
+    if (restart_)
+      {
+        coupling::HybridCheckpoint::restore(restart_->content, d);
+        first_step = restart_->step + 1;
+        const std::vector<double> &run = restart_->content.run;
+        if (run.size() == 4)
+          {
+            E0 = run[0];
+            worst_energy = run[1];
+            worst_tie = run[2];
+            scale = run[3];
+          }
+        if (root)
+          folder.message("restart from " + restart_->file + " at FE step " + std::to_string(restart_->step) +
+                         " (t = " + format(d.time()) + ")");
+      }
+    else if (root)
       d.set_initial_state(u0, v0, ud, vd);
+    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
 
     std::vector<std::array<double, 3>> probe_points;
     for (const auto &probe : model.output.probes)
@@ -357,10 +426,9 @@ namespace dsemfem
         history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
       }
     coupling::HybridOutput output(p, folder.directory());
-    double output_seconds = 0, E0 = -1, worst_energy = 0, worst_tie = 0, scale = 0;
     const auto start = Clock::now();
     dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
-    for (std::size_t k = 1; k <= n; ++k)
+    for (std::size_t k = first_step; k <= n; ++k)
       {
         d.advance();
         double e[6] = {d.energies().kinetic_fem, d.energies().strain_fem, d.energies().kinetic_dsem,
@@ -397,6 +465,9 @@ namespace dsemfem
               }
             if (field_step && model.output.write_fields)
               output.write(d.time());
+            if (field_step && checkpoints)
+              coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, d, k,
+                                                {E0, worst_energy, worst_tie, scale});
             output_seconds += seconds_since(t_out);
           }
         progress.update(k, d.time(), "energy error " + format(error));

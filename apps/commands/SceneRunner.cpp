@@ -10,7 +10,7 @@ namespace dsemfem
 {
   void SceneRunner::restart_from(const std::string &checkpoint)
   {
-    throw dsem::InputError("--restart", checkpoint, "a scene whose modules write checkpoints (DSEM explicit runs, FEM static runs)");
+    throw dsem::InputError("--restart", checkpoint, "a scene whose modules write checkpoints (DSEM explicit runs, FEM and hybrid runs)");
   }
 
   std::unique_ptr<SceneRunner> SceneRunner::make(const Scene &scene)

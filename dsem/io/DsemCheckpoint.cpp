@@ -8,22 +8,51 @@ namespace dsem
   {
     constexpr const char *format_name = "dsemfem DSEM checkpoint 1";
 
-    void write_field(CheckpointFile &file, const std::string &name, const VectorField &f)
+    std::vector<double> read_sized(const CheckpointFile &file, const std::string &name, std::size_t n)
     {
-      file.write(name + "_x", f.x);
-      file.write(name + "_y", f.y);
-      file.write(name + "_z", f.z);
-    }
-
-    VectorField read_field(const CheckpointFile &file, const std::string &name)
-    {
-      VectorField f;
-      f.x = file.read_doubles(name + "_x");
-      f.y = file.read_doubles(name + "_y", f.x.size());
-      f.z = file.read_doubles(name + "_z", f.x.size());
-      return f;
+      return n == 0 ? file.read_doubles(name) : file.read_doubles(name, n);
     }
   } // namespace
+
+  void DsemCheckpoint::write_field(CheckpointFile &file, const std::string &name, const VectorField &f)
+  {
+    file.write(name + "_x", f.x);
+    file.write(name + "_y", f.y);
+    file.write(name + "_z", f.z);
+  }
+
+  VectorField DsemCheckpoint::read_field(const CheckpointFile &file, const std::string &name, std::size_t n)
+  {
+    VectorField f;
+    f.x = file.read_doubles(name + "_x", n);
+    f.y = file.read_doubles(name + "_y", n);
+    f.z = file.read_doubles(name + "_z", n);
+    return f;
+  }
+
+  void DsemCheckpoint::write_plastic_state(CheckpointFile &file, const LatticeState &state)
+  {
+    if (!state.plastic_strain.empty())
+      {
+        file.write("plastic_strain", state.plastic_strain);
+        file.write("equivalent_plastic_strain", state.equivalent_plastic_strain);
+      }
+    if (!state.bond_plastic_elongation.empty())
+      file.write("bond_plastic_elongation", state.bond_plastic_elongation);
+  }
+
+  void DsemCheckpoint::read_plastic_state(const CheckpointFile &file, LatticeState &state)
+  {
+    const bool any = state.empty();
+    if (!state.plastic_strain.empty() || (any && file.has("plastic_strain")))
+      {
+        state.plastic_strain = read_sized(file, "plastic_strain", state.plastic_strain.size());
+        state.equivalent_plastic_strain =
+          read_sized(file, "equivalent_plastic_strain", state.equivalent_plastic_strain.size());
+      }
+    if (!state.bond_plastic_elongation.empty() || (any && file.has("bond_plastic_elongation")))
+      state.bond_plastic_elongation = read_sized(file, "bond_plastic_elongation", state.bond_plastic_elongation.size());
+  }
 
   void DsemCheckpoint::write(const std::filesystem::path &file, const Content &c)
   {
@@ -43,13 +72,7 @@ namespace dsem
     f.write("reaction", s.reaction);
     f.write("v_constrained_old", s.v_constrained_old);
     f.write("bond_states", c.bond_states);
-    if (!s.state.plastic_strain.empty())
-      {
-        f.write("plastic_strain", s.state.plastic_strain);
-        f.write("equivalent_plastic_strain", s.state.equivalent_plastic_strain);
-      }
-    if (!s.state.bond_plastic_elongation.empty())
-      f.write("bond_plastic_elongation", s.state.bond_plastic_elongation);
+    write_plastic_state(f, s.state);
     f.commit();
   }
 
@@ -69,20 +92,15 @@ namespace dsem
     EnergyBalance &e = s.energies;
     e.kinetic = energies[0], e.kinetic_staggered = energies[1], e.strain = energies[2], e.external_work = energies[3];
     e.dissipated = energies[4], e.initial = energies[5], e.energy_in = energies[6], e.peak_strain = energies[7];
-    s.u = read_field(f, "u");
-    s.v = read_field(f, "v");
-    s.f_int = read_field(f, "f_int");
+    const std::size_t n = f.read_doubles("u_x").size();
+    s.u = read_field(f, "u", n);
+    s.v = read_field(f, "v", n);
+    s.f_int = read_field(f, "f_int", n);
     if (f.has("f_int_old_x"))
-      s.f_int_old = read_field(f, "f_int_old");
+      s.f_int_old = read_field(f, "f_int_old", n);
     s.reaction = f.read_doubles("reaction");
     s.v_constrained_old = f.read_doubles("v_constrained_old");
-    if (f.has("plastic_strain"))
-      {
-        s.state.plastic_strain = f.read_doubles("plastic_strain");
-        s.state.equivalent_plastic_strain = f.read_doubles("equivalent_plastic_strain");
-      }
-    if (f.has("bond_plastic_elongation"))
-      s.state.bond_plastic_elongation = f.read_doubles("bond_plastic_elongation");
+    read_plastic_state(f, s.state);
     c.bond_states = f.read_bytes("bond_states");
     return c;
   }

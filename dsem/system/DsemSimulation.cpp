@@ -73,9 +73,8 @@ namespace dsem
     u_.resize(system_->n_spheres());
   }
 
-  std::string DsemSimulation::fingerprint() const
+  std::string DsemSimulation::fingerprint(const DsemSystem &s)
   {
-    const DsemSystem &s = *system_;
     const Model &m = s.model();
     const DsemSettings &d = s.settings();
     const auto &n = s.lattice().n();

@@ -29,8 +29,10 @@ namespace dsem
     // Continue an explicit run from a checkpoint of this scene (read and checked now, before any
     // output exists; throws dsem::InputError for a missing, corrupt or foreign checkpoint).
     void restart_from(const std::string &checkpoint);
-    // What identifies the scene's lattice and mechanics in a checkpoint.
-    std::string fingerprint() const;
+    // What identifies the scene's lattice and mechanics in a checkpoint (also the lattice part of
+    // hybrid checkpoints).
+    std::string fingerprint() const { return fingerprint(*system_); }
+    static std::string fingerprint(const DsemSystem &system);
 
     const DsemSystem &system() const { return *system_; }
     DsemSystem &system() { return *system_; }

@@ -1,6 +1,8 @@
 // Checkpoint and restart: running 2N steps must equal running N steps, checkpointing, restarting
-// and running N more - bitwise, for an elastic and a plastic-with-breaking DSEM scene; a foreign or
-// corrupt checkpoint is refused; a run that goes unstable leaves its last good state on disk.
+// and running N more - bitwise, for an elastic and a plastic-with-breaking DSEM scene, a static J2
+// FEM scene, explicit FEM scenes (elastic with Rayleigh damping, J2), a static J2 hybrid scene and
+// an explicit hybrid scene with subcycling; a foreign or corrupt checkpoint is refused; a run that
+// goes unstable leaves its last good state on disk.
 #include "../scene/CommandRunner.h"
 
 #include <hdf5.h>
@@ -9,6 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -46,6 +51,52 @@ namespace
   }
 
   std::string quoted(const std::string &assignment) { return " --set \"" + assignment + "\""; }
+
+  std::string read_text(const fs::path &file)
+  {
+    std::ifstream in(file);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+
+  nlohmann::json read_json(const fs::path &file)
+  {
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
+  }
+
+  // Datasets of two checkpoints must be equal value for value (bitwise); prints the largest
+  // difference relative to the dataset's largest value so that a failure shows how far off it is.
+  void expect_equal_datasets(const fs::path &a, const fs::path &b, const std::vector<std::string> &datasets)
+  {
+    for (const std::string &name : datasets)
+      {
+        const std::vector<double> x = read_dataset(a, name), y = read_dataset(b, name);
+        ASSERT_FALSE(x.empty()) << name;
+        ASSERT_EQ(x.size(), y.size()) << name;
+        double scale = 0, difference = 0;
+        for (std::size_t i = 0; i < x.size(); ++i)
+          scale = std::max(scale, std::abs(x[i])), difference = std::max(difference, std::abs(x[i] - y[i]));
+        EXPECT_EQ(x, y) << name << " differs after restart: max |difference| " << difference << " (relative "
+                        << difference / std::max(scale, 1e-300) << ")";
+      }
+  }
+
+  // Runs `base` with `full` overrides, with `first` overrides, then `full` from the first run's
+  // checkpoint; returns the three run folders.
+  std::array<fs::path, 3> run_split(const std::string &base, const std::string &full, const std::string &first,
+                                    const std::string &name)
+  {
+    const std::array<fs::path, 3> f{{folder(name + "_full"), folder(name + "_first"), folder(name + "_second")}};
+    auto r = run_dsemfem(base + full + " --out " + f[0].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = run_dsemfem(base + first + " --out " + f[1].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(f[1] / "checkpoint.h5"));
+    r = run_dsemfem(base + full + " --restart " + (f[1] / "checkpoint.h5").string() + " --out " + f[2].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(read_text(f[2] / "log.txt").find("restart from"), std::string::npos) << r.output;
+    return f;
+  }
 
   // Runs the scene to 2T in one go and to T + restart + T, and compares the final states.
   void expect_restart_reproduces(const std::string &scene, const std::string &overrides, const std::string &T,
@@ -185,4 +236,164 @@ TEST(Restart, StaticFemPlasticRunIsReproduced)
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(refused));
+}
+
+namespace
+{
+  // FEM explicit: the cantilever of fem_cantilever_vibration on a coarse mesh, a fixed time step
+  // (stable limit 5.4e-7 s), 2 x 150 steps.
+  std::string fem_explicit_base(const std::string &extra)
+  {
+    return "run " + scene_path("fem_cantilever_vibration.prm") + " --quiet" + quoted("FEM/subdivisions = 10, 1, 1") +
+           quoted("Analysis/time step = 2.5e-7") + quoted("Output/field outputs = 4") + extra;
+  }
+
+  void expect_explicit_fem_restart(const std::string &extra, const std::string &name)
+  {
+    const auto f = run_split(fem_explicit_base(extra), quoted("Analysis/end time = 7.5e-5"),
+                             quoted("Analysis/end time = 3.75e-5"), name);
+    expect_equal_datasets(f[0] / "checkpoint.h5", f[2] / "checkpoint.h5",
+                          {"solution", "residual", "point_history", "velocity", "acceleration", "internal_force",
+                           "external_force", "scalars", "energies", "run"});
+    const nlohmann::json a = read_json(f[0] / "summary.json"), b = read_json(f[2] / "summary.json");
+    EXPECT_EQ(a["results"], b["results"]);
+    EXPECT_EQ(a["dynamic"]["energy"], b["dynamic"]["energy"]);
+    EXPECT_EQ(a["dynamic"]["max_relative_energy_error"], b["dynamic"]["max_relative_energy_error"]);
+    EXPECT_EQ(a["dynamic"]["steps"].get<int>(), 300);
+  }
+} // namespace
+
+TEST(Restart, ExplicitFemDampedRunIsReproducedBitwise)
+{
+  // Elastic, K u forces, Rayleigh mass and stiffness damping (the step's internal force carries
+  // over), the tip load ramping up across the checkpoint.
+  expect_explicit_fem_restart(quoted("FEM/Rayleigh alpha = 50") + quoted("FEM/Rayleigh beta = 1e-8") +
+                                quoted("Loads/forces = x+ : 0, 0, -10*t/7.5e-5"),
+                              "fem_explicit_damped");
+}
+
+TEST(Restart, ExplicitFemPlasticRunIsReproducedBitwise)
+{
+  // J2 with a low yield stress: the root yields before the checkpoint and keeps yielding after it.
+  expect_explicit_fem_restart(quoted("Material/plasticity = j2") + quoted("Material/yield stress = 1e6") +
+                                quoted("Loads/forces = x+ : 0, 0, -400*t/7.5e-5"),
+                              "fem_explicit_plastic");
+  const nlohmann::json first = read_json(folder("check").parent_path() / "dsemfem_restart_fem_explicit_plastic_first/summary.json");
+  const nlohmann::json full = read_json(folder("check").parent_path() / "dsemfem_restart_fem_explicit_plastic_full/summary.json");
+  EXPECT_GT(first["results"]["plastic_dissipation"].get<double>(), 0.0) << "no yielding before the checkpoint";
+  EXPECT_GT(full["results"]["plastic_dissipation"].get<double>(), first["results"]["plastic_dissipation"].get<double>());
+}
+
+namespace
+{
+  // The hybrid clamped plate, coarse: Q2 10 x 10 x 1 cells of 12 mm, the DSEM patch of 3 layers,
+  // J2 on both sides, sigma_y = 150 MPa: the FE edges yield from 3 MPa, the lattice from about
+  // 3.3 MPa. The lattice's modified Newton (reference tangent) needs ~30 iterations per step once
+  // it yields.
+  std::string hybrid_static_base()
+  {
+    return "run " + scene_path("hybrid_clamped_plate.prm") + " --quiet" + quoted("FEM/subdivisions = 10, 10, 1") +
+           quoted("DSEM/layers = 3") + quoted("Material/plasticity = j2") + quoted("Material/yield stress = 150e6") +
+           quoted("Coupling/max iterations = 100") + quoted("Output/field outputs = 4") +
+           quoted("Output/history outputs = 4");
+  }
+} // namespace
+
+TEST(Restart, StaticHybridPlasticRunIsReproducedBitwise)
+{
+  // 3.2 MPa in the first load step, then 0.2 MPa per step: 4 steps in one go, and 2 steps +
+  // checkpoint + restart + 2 steps.
+  const std::string base = hybrid_static_base() + quoted("Loads/pressure = z+ : 1e6*(3.2*min(t, 1) + 0.2*max(t - 1, 0))");
+  const auto f = run_split(base, quoted("Analysis/end time = 4") + quoted("Analysis/load steps = 4"),
+                           quoted("Analysis/end time = 2") + quoted("Analysis/load steps = 2"), "hybrid_static");
+  expect_equal_datasets(f[0] / "checkpoint.h5", f[2] / "checkpoint.h5",
+                        {"solution", "residual", "point_history", "u_dsem_x", "u_dsem_y", "u_dsem_z", "plastic_strain",
+                         "equivalent_plastic_strain", "lattice_residual", "scalars", "run"});
+  const nlohmann::json a = read_json(f[0] / "summary.json"), b = read_json(f[2] / "summary.json");
+  EXPECT_EQ(a["results"], b["results"]);
+  EXPECT_EQ(a["static"]["iterations"], b["static"]["iterations"]);
+  EXPECT_EQ(a["static"]["max_relative_residual"], b["static"]["max_relative_residual"]);
+  // Plastic flow on both sides of the checkpoint, in the FE and in the lattice.
+  const std::vector<double> eps_first = read_dataset(f[1] / "checkpoint.h5", "equivalent_plastic_strain");
+  const std::vector<double> eps_full = read_dataset(f[0] / "checkpoint.h5", "equivalent_plastic_strain");
+  ASSERT_FALSE(eps_first.empty());
+  EXPECT_GT(*std::max_element(eps_first.begin(), eps_first.end()), 0.0) << "the lattice does not yield before";
+  EXPECT_GT(*std::max_element(eps_full.begin(), eps_full.end()), *std::max_element(eps_first.begin(), eps_first.end()));
+  const double d_first = read_dataset(f[1] / "checkpoint.h5", "scalars")[2];
+  const double d_full = read_dataset(f[0] / "checkpoint.h5", "scalars")[2];
+  EXPECT_GT(d_first, 0.0) << "the FE does not yield before the checkpoint";
+  EXPECT_GT(d_full, d_first);
+}
+
+TEST(Restart, ExplicitHybridRunIsReproducedBitwise)
+{
+  // The bar pulse (Q1 FE, linearised lattice, 5 lattice steps per FE step): the checkpoint at
+  // 6e-5 s, when the pulses are crossing the overlap.
+  const std::string base = "run " + scene_path("hybrid_bar_pulse.prm") + " --quiet" + quoted("Output/field outputs = 4") +
+                           quoted("Output/history outputs = 20");
+  const auto f = run_split(base, quoted("Analysis/end time = 1.2e-4"), quoted("Analysis/end time = 6e-5"), "hybrid_explicit");
+  expect_equal_datasets(f[0] / "checkpoint.h5", f[2] / "checkpoint.h5",
+                        {"u_fem", "v_fem", "u_dsem_x", "u_dsem_y", "u_dsem_z", "v_dsem_x", "v_dsem_y", "v_dsem_z",
+                         "fem_kinetic", "dsem_kinetic", "dsem_strain", "scalars", "run"});
+  const nlohmann::json a = read_json(f[0] / "summary.json"), b = read_json(f[2] / "summary.json");
+  EXPECT_EQ(a["results"], b["results"]);
+  EXPECT_EQ(a["dynamic"]["fem_steps"], b["dynamic"]["fem_steps"]);
+  EXPECT_EQ(a["dynamic"]["max_relative_energy_error"], b["dynamic"]["max_relative_energy_error"]);
+  EXPECT_EQ(a["dynamic"]["max_tie_violation_m"], b["dynamic"]["max_tie_violation_m"]);
+}
+
+TEST(Restart, ForeignOrCorruptHybridAndFemCheckpointsAreRefused)
+{
+  const std::string hybrid = hybrid_static_base() + quoted("Analysis/end time = 1") + quoted("Analysis/load steps = 2");
+  // (1 MPa per unit time: elastic, a few iterations per step.)
+  const fs::path first = folder("hybrid_refuse_first"), out = folder("hybrid_refuse_second");
+  auto r = run_dsemfem(hybrid + " --out " + first.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string checkpoint = (first / "checkpoint.h5").string();
+  const std::string longer = quoted("Analysis/end time = 2") + quoted("Analysis/load steps = 4");
+  // Another overlap band, another material: different scenes.
+  for (const std::string &other : {quoted("Coupling/weight floor = 0.1"), quoted("Material/yield stress = 160e6")})
+    {
+      r = run_dsemfem(hybrid + longer + other + " --restart " + checkpoint + " --out " + out.string());
+      EXPECT_EQ(r.exit_code, 2) << other << "\n" << r.output;
+      EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("--restart"), std::string::npos) << r.output;
+      EXPECT_FALSE(fs::exists(out));
+    }
+  // The same scene continues.
+  r = run_dsemfem(hybrid + longer + " --restart " + checkpoint + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  fs::remove_all(out);
+  // A static hybrid checkpoint for the explicit hybrid scene, and for a static FEM scene.
+  r = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") + " --restart " + checkpoint + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("hybrid explicit checkpoint"), std::string::npos) << r.output;
+  r = run_dsemfem("run " + scene_path("fem_clamped_plate.prm") + " --restart " + checkpoint + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("FEM checkpoint"), std::string::npos) << r.output;
+  // A checkpoint that ends mid-file (truncated) and one that is not HDF5, for hybrid and explicit FEM scenes.
+  const fs::path truncated = fs::temp_directory_path() / "dsemfem_truncated_checkpoint.h5";
+  fs::copy_file(checkpoint, truncated, fs::copy_options::overwrite_existing);
+  fs::resize_file(truncated, fs::file_size(truncated) / 2);
+  const fs::path text = fs::temp_directory_path() / "dsemfem_text_checkpoint.h5";
+  std::ofstream(text) << "not an HDF5 file";
+  for (const std::string &scene : {hybrid + longer, "run " + scene_path("hybrid_bar_pulse.prm"), fem_explicit_base("")})
+    for (const fs::path &bad : {truncated, text})
+      {
+        r = run_dsemfem(scene + " --restart " + bad.string() + " --out " + out.string());
+        EXPECT_EQ(r.exit_code, 2) << scene << " " << bad << "\n" << r.output;
+        EXPECT_NE(r.output.find("--restart"), std::string::npos) << r.output;
+        EXPECT_TRUE(r.output.find("corrupt") != std::string::npos || r.output.find("missing") != std::string::npos)
+          << r.output;
+        EXPECT_FALSE(fs::exists(out));
+      }
+  // An explicit FEM checkpoint for the same scene with another time step.
+  const fs::path fem_first = folder("fem_explicit_refuse_first");
+  r = run_dsemfem(fem_explicit_base(quoted("Analysis/end time = 5e-6")) + " --out " + fem_first.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_dsemfem(fem_explicit_base(quoted("Analysis/end time = 1e-5") + quoted("Analysis/time step = 2e-7")) +
+                  " --restart " + (fem_first / "checkpoint.h5").string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }

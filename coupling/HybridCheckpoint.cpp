@@ -1,0 +1,146 @@
+#include "coupling/HybridCheckpoint.h"
+
+#include "dsem/base/InputError.h"
+#include "dsem/io/CheckpointFile.h"
+#include "dsem/io/DsemCheckpoint.h"
+#include "dsem/system/DsemSimulation.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <sstream>
+
+namespace coupling
+{
+  using dsem::CheckpointFile;
+  using dsem::DsemCheckpoint;
+
+  namespace
+  {
+    constexpr const char *static_format = "dsemfem hybrid static checkpoint 1";
+    constexpr const char *explicit_format = "dsemfem hybrid explicit checkpoint 1";
+
+    void require_one_rank(const HybridProblem &problem, const std::string &file)
+    {
+      const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(problem.communicator());
+      if (ranks != 1)
+        throw dsem::InputError("--restart", file, "a run on one MPI rank (hybrid checkpoints are written and read on "
+                                                  "one rank in this version; this run has " +
+                                                    std::to_string(ranks) + ")");
+    }
+
+    void check_bonds(const CheckpointFile &f, const HybridProblem &problem)
+    {
+      if (f.read_bytes("bond_states") != problem.dsem().bond_states())
+        f.refuse("a checkpoint with this scene's lattice bonds (the bond states differ)");
+    }
+  } // namespace
+
+  std::string HybridCheckpoint::fingerprint(const HybridProblem &p, const HybridDynamics *d)
+  {
+    const CouplingSettings &c = p.settings();
+    std::ostringstream f;
+    f.precision(17);
+    f << "hybrid; FEM " << fem::FemCheckpoint::fingerprint(p.fem()) << "; DSEM "
+      << dsem::DsemSimulation::fingerprint(p.dsem()) << "; coupling region " << c.dsem_region_text << " band "
+      << c.overlap_width << " profile " << int(c.profile) << " floor " << c.weight_floor << " lattice "
+      << (c.linearised_lattice ? "linearised" : "nonlinear") << " ties " << p.tied_spheres().size();
+    if (d)
+      f << " subcycles " << d->subcycles() << " FE step " << d->fem_time_step();
+    return f.str();
+  }
+
+  void HybridCheckpoint::write(const std::filesystem::path &file, const HybridProblem &p,
+                               const HybridStaticSolver &solver, std::size_t step, const std::vector<double> &run)
+  {
+    require_one_rank(p, file.string());
+    CheckpointFile f = CheckpointFile::create(file, static_format, fingerprint(p, nullptr));
+    f.write("scalars", std::vector<double>{p.fem().time(), double(step), p.fem().plastic_dissipation(),
+                                           solver.lattice_state().plastic_work});
+    f.write("run", run);
+    fem::FemCheckpoint::write_problem(f, p.fem());
+    DsemCheckpoint::write_field(f, "u_dsem", p.dsem_displacement());
+    DsemCheckpoint::write_plastic_state(f, solver.lattice_state());
+    f.write("lattice_residual", solver.lattice_residual());
+    f.write("bond_states", p.dsem().bond_states());
+    f.commit();
+  }
+
+  void HybridCheckpoint::write(const std::filesystem::path &file, const HybridProblem &p, const HybridDynamics &d,
+                               std::size_t step, const std::vector<double> &run)
+  {
+    require_one_rank(p, file.string());
+    CheckpointFile f = CheckpointFile::create(file, explicit_format, fingerprint(p, &d));
+    const HybridDynamics::State s = d.state();
+    const HybridDynamics::Energies &e = s.energies;
+    f.write("scalars", std::vector<double>{s.time, double(step), s.energy_time, s.external_work, s.started ? 1.0 : 0.0,
+                                           e.kinetic_fem, e.strain_fem, e.kinetic_dsem, e.strain_dsem,
+                                           e.external_work});
+    f.write("run", run);
+    f.write("u_fem", s.u_fem);
+    f.write("v_fem", s.v_fem);
+    f.write("fem_kinetic", s.fem_kinetic);
+    f.write("fem_strain", s.fem_strain);
+    DsemCheckpoint::write_field(f, "u_dsem", s.u_dsem);
+    DsemCheckpoint::write_field(f, "v_dsem", s.v_dsem);
+    f.write("dsem_kinetic", s.dsem_kinetic);
+    f.write("dsem_strain", s.dsem_strain);
+    f.write("bond_states", p.dsem().bond_states());
+    f.commit();
+  }
+
+  HybridCheckpoint::Content HybridCheckpoint::read(const std::filesystem::path &file, const HybridProblem &p,
+                                                   const HybridDynamics *d)
+  {
+    require_one_rank(p, file.string());
+    const CheckpointFile f = CheckpointFile::open(file, d ? explicit_format : static_format, fingerprint(p, d));
+    check_bonds(f, p);
+    Content c;
+    const std::size_t n_s = p.dsem().n_spheres();
+    c.run = f.read_doubles("run");
+    if (!d)
+      {
+        const std::vector<double> scalars = f.read_doubles("scalars", 4);
+        c.time = c.fem.time = scalars[0];
+        c.step = static_cast<std::size_t>(scalars[1]);
+        c.fem.plastic_dissipation = scalars[2];
+        fem::FemCheckpoint::read_problem(f, p.fem(), c.fem);
+        c.u_dsem = DsemCheckpoint::read_field(f, "u_dsem", n_s);
+        c.lattice = p.dsem().initial_state();
+        DsemCheckpoint::read_plastic_state(f, c.lattice);
+        c.lattice.plastic_work = scalars[3];
+        c.lattice_residual = f.read_doubles("lattice_residual", 3 * n_s);
+        return c;
+      }
+    const std::vector<double> scalars = f.read_doubles("scalars", 10);
+    HybridDynamics::State &s = c.dynamics;
+    c.time = s.time = scalars[0];
+    c.step = static_cast<std::size_t>(scalars[1]);
+    s.energy_time = scalars[2], s.external_work = scalars[3], s.started = scalars[4] != 0;
+    HybridDynamics::Energies &e = s.energies;
+    e.kinetic_fem = scalars[5], e.strain_fem = scalars[6], e.kinetic_dsem = scalars[7], e.strain_dsem = scalars[8];
+    e.external_work = scalars[9];
+    const std::size_t n_fem = p.fem().n_dofs();
+    s.u_fem = f.read_doubles("u_fem", n_fem);
+    s.v_fem = f.read_doubles("v_fem", n_fem);
+    s.fem_kinetic = f.read_doubles("fem_kinetic", n_fem);
+    s.fem_strain = f.read_doubles("fem_strain", n_fem);
+    s.u_dsem = DsemCheckpoint::read_field(f, "u_dsem", n_s);
+    s.v_dsem = DsemCheckpoint::read_field(f, "v_dsem", n_s);
+    s.dsem_kinetic = f.read_doubles("dsem_kinetic", 3 * n_s);
+    s.dsem_strain = f.read_doubles("dsem_strain", 3 * n_s);
+    return c;
+  }
+
+  void HybridCheckpoint::restore(const Content &c, HybridProblem &p, HybridStaticSolver &solver)
+  {
+    fem::FemCheckpoint::restore_problem(c.fem, p.fem());
+    p.dsem_displacement() = c.u_dsem;
+    solver.restore(c.lattice, c.lattice_residual);
+  }
+
+  void HybridCheckpoint::restore(const Content &c, HybridDynamics &d)
+  {
+    d.restore(c.dynamics);
+    d.sync_fem_solution();
+  }
+} // namespace coupling

@@ -1,0 +1,58 @@
+// Checkpoints of hybrid runs (HDF5, through dsem::CheckpointFile), with a fingerprint of both
+// discretisations and the coupling (FemCheckpoint's and DsemSimulation's plus region, band,
+// weights, lattice kinematics, ties; dynamic runs add subcycles and the FE step):
+//  - static runs, after a converged load step: the FE problem's state as FemCheckpoint stores it
+//    (solution, residual, quadrature-point history, plastic dissipation), the lattice
+//    displacement, its committed plastic state and residual (the lattice's support reactions);
+//  - explicit runs, after an FE step: HybridDynamics::State (FE displacement and half-step
+//    velocity, lattice displacement and substep velocity, leapfrog start flag, time, work of the
+//    loads, the last step's energies);
+// both with the step, the bond states (compared, not restored: hybrid runs break no bonds, and the
+// coupled tangent was built with the scene's bonds) and the runner's statistics over the steps so
+// far. One MPI rank in this version, like FemCheckpoint.
+#pragma once
+
+#include "coupling/HybridDynamics.h"
+#include "coupling/HybridProblem.h"
+#include "coupling/HybridStaticSolver.h"
+#include "fem/FemCheckpoint.h"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace coupling
+{
+  class HybridCheckpoint
+  {
+  public:
+    struct Content
+    {
+      std::size_t step = 0;
+      double time = 0;
+      std::vector<double> run; // the runner's statistics, stored as given
+      // Static runs.
+      fem::FemCheckpoint::Content fem;
+      dsem::VectorField u_dsem;
+      dsem::LatticeState lattice;
+      std::vector<double> lattice_residual;
+      // Explicit runs.
+      HybridDynamics::State dynamics;
+    };
+
+    // dynamics: nullptr for static runs.
+    static std::string fingerprint(const HybridProblem &problem, const HybridDynamics *dynamics);
+
+    static void write(const std::filesystem::path &file, const HybridProblem &problem, const HybridStaticSolver &solver,
+                      std::size_t step, const std::vector<double> &run);
+    static void write(const std::filesystem::path &file, const HybridProblem &problem, const HybridDynamics &dynamics,
+                      std::size_t step, const std::vector<double> &run);
+    // Reads and checks format (static or explicit), fingerprint and sizes; throws dsem::InputError
+    // naming --restart.
+    static Content read(const std::filesystem::path &file, const HybridProblem &problem,
+                        const HybridDynamics *dynamics);
+    static void restore(const Content &content, HybridProblem &problem, HybridStaticSolver &solver);
+    // Root and the other ranks (time); the distributed FE solution follows (output, probes).
+    static void restore(const Content &content, HybridDynamics &dynamics);
+  };
+} // namespace coupling
