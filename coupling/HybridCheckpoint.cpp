@@ -57,7 +57,7 @@ namespace coupling
     f.write("scalars", std::vector<double>{p.fem().time(), double(step), p.fem().plastic_dissipation(),
                                            solver.lattice_state().plastic_work});
     f.write("run", run);
-    fem::FemCheckpoint::write_problem(f, p.fem());
+    fem::FemCheckpoint::write_problem(&f, p.fem());
     DsemCheckpoint::write_field(f, "u_dsem", p.dsem_displacement());
     DsemCheckpoint::write_plastic_state(f, solver.lattice_state());
     f.write("lattice_residual", solver.lattice_residual());
@@ -103,7 +103,7 @@ namespace coupling
         c.time = c.fem.time = scalars[0];
         c.step = static_cast<std::size_t>(scalars[1]);
         c.fem.plastic_dissipation = scalars[2];
-        fem::FemCheckpoint::read_problem(f, p.fem(), c.fem);
+        fem::FemCheckpoint::read_problem(&f, p.fem(), c.fem);
         c.u_dsem = DsemCheckpoint::read_field(f, "u_dsem", n_s);
         c.lattice = p.dsem().initial_state();
         DsemCheckpoint::read_plastic_state(f, c.lattice);

@@ -5,9 +5,12 @@
 //    point), the plastic dissipation and the static solver's work accounting;
 //  - explicit runs: the same problem state plus velocity, acceleration, the step's internal and
 //    external forces, the energy sums and the step count (ExplicitDynamics::State).
+// The FE state is stored cell by cell in the order of the cells' CellIds (values at each cell's
+// DoFs, the cell's point history), gathered on rank 0 for writing and found again by CellId on
+// reading: a checkpoint does not depend on the number of MPI ranks or the DoF numbering. Every
+// function is collective; rank 0 alone opens the file, and its errors are thrown on every rank.
 // The problem-state pieces are public so that hybrid checkpoints (coupling/) store their FE side
-// the same way. One MPI rank in this version (the vectors and cells are stored in the rank's own
-// order).
+// the same way.
 #pragma once
 
 #include "fem/ExplicitDynamics.h"
@@ -63,11 +66,21 @@ namespace fem
     static void restore(const Content &content, SolidMechanicsProblem &problem, ExplicitDynamics &dynamics);
 
     // ---- pieces for checkpoints holding an FE problem among other state ----------------------
-    // Datasets solution, residual and point_history (time and plastic dissipation are the
-    // caller's scalars). Throws dsem::InputError (--restart) on several ranks.
-    static void write_problem(dsem::CheckpointFile &file, const SolidMechanicsProblem &problem);
-    // Fills content.solution, residual and point_history, checking their sizes.
-    static void read_problem(const dsem::CheckpointFile &file, const SolidMechanicsProblem &problem, Content &content);
+    // Collective; `file` is the open checkpoint on rank 0 and nullptr elsewhere.
+    // Datasets cells, solution, residual and point_history (time and plastic dissipation are the
+    // caller's scalars).
+    static void write_problem(dsem::CheckpointFile *file, const SolidMechanicsProblem &problem);
+    // Any vector given by its owned entries (in the order of the locally owned DoFs).
+    static void write_owned(dsem::CheckpointFile *file, const SolidMechanicsProblem &problem, const std::string &name,
+                            const std::vector<double> &owned);
+    // Fills content.solution, residual (owned entries) and point_history (owned cells), checking
+    // sizes and cells; throws dsem::InputError naming --restart on every rank.
+    static void read_problem(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem, Content &content);
+    static std::vector<double> read_owned(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem,
+                                          const std::string &name);
+    // A dataset of n values (any number for n = 0) on every rank.
+    static std::vector<double> read_scalars(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem,
+                                            const std::string &name, std::size_t n);
     // Solution, residual, time, plastic dissipation and the history (committed = trial).
     static void restore_problem(const Content &content, SolidMechanicsProblem &problem);
     // Load step k of `analysis` (end time / load steps) that the checkpoint time t equals, 1 <= k

@@ -409,8 +409,7 @@ namespace dsemfem
     post_->update();
     record_history(first_step - 1, p.time(), energies(), {0.0, 0.0});
     record_fields(folder, p.time());
-    // Checkpoints with every field output (one rank: see FemCheckpoint).
-    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
+    // Checkpoints with every field output (collective; rank 0 writes).
     unsigned int max_iterations = 0;
     for (std::size_t k = first_step; k <= n; ++k)
       {
@@ -425,7 +424,7 @@ namespace dsemfem
           record_history(k, t, energies(), {double(step.n_newton_iterations), double(step.n_cutbacks)});
         if (fields)
           record_fields(folder, t);
-        if (fields && checkpoints)
+        if (fields)
           fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, solver, k);
         progress.update(k, t, "Newton " + std::to_string(step.n_newton_iterations) + " it");
         if (is_root_ && (step.n_cutbacks > 0 || n <= 50 || fields))
@@ -490,9 +489,8 @@ namespace dsemfem
         record_fields(folder, t);
     };
     snapshot(first_step - 1, p.time(), true, true);
-    // Checkpoints with every field output (one rank: see FemCheckpoint), after the snapshot has
+    // Checkpoints with every field output (collective; rank 0 writes), after the snapshot has
     // brought the stresses up to date.
-    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
     for (std::size_t k = first_step; k <= n; ++k)
       {
         dynamics.advance();
@@ -500,7 +498,7 @@ namespace dsemfem
         worst_balance = std::max(worst_balance, std::abs(dynamics.energies().balance()));
         const bool fields = is_output_step(k, n, out.n_field_outputs);
         snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), fields);
-        if (fields && checkpoints)
+        if (fields)
           fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, dynamics, {worst_balance});
         progress.update(k, p.time(), "energy error " + format(balance));
       }

@@ -34,7 +34,7 @@ namespace dsemfem
     static std::unique_ptr<SceneRunner> make(const Scene &scene);
     ~FemRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
-    // Static and explicit scenes on one rank: continue from a checkpoint.h5 of an earlier run of
+    // Static and explicit scenes (any number of ranks): continue from a checkpoint.h5 of an earlier run of
     // this scene (static: at one of this scene's load steps; explicit: with the same time step,
     // before the end). Throws dsem::InputError.
     void restart_from(const std::string &checkpoint) override;

@@ -40,6 +40,7 @@ namespace dsem
     // A dataset that must have exactly n values.
     std::vector<double> read_doubles(const std::string &name, std::size_t n) const;
     [[noreturn]] void refuse(const std::string &why) const;
+    const std::filesystem::path &path() const { return path_; }
 
   private:
     CheckpointFile(hid_t id, std::filesystem::path path, std::filesystem::path target);

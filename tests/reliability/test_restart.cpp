@@ -3,9 +3,8 @@
 // FEM scene, explicit FEM scenes (elastic with Rayleigh damping, J2), a static J2 hybrid scene and
 // an explicit hybrid scene with subcycling; a foreign or corrupt checkpoint is refused; a run that
 // goes unstable leaves its last good state on disk.
+#include "../scene/CheckpointDataset.h"
 #include "../scene/CommandRunner.h"
-
-#include <hdf5.h>
 
 #include <gtest/gtest.h>
 
@@ -25,22 +24,8 @@ namespace
 {
   std::vector<double> read_dataset(const fs::path &file, const std::string &name)
   {
-    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    EXPECT_GE(f, 0) << file;
-    const hid_t set = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
-    std::vector<double> v;
-    if (set >= 0)
-      {
-        const hid_t space = H5Dget_space(set);
-        hsize_t n = 0;
-        H5Sget_simple_extent_dims(space, &n, nullptr);
-        v.resize(n);
-        H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-        H5Sclose(space);
-        H5Dclose(set);
-      }
-    H5Fclose(f);
-    return v;
+    EXPECT_TRUE(fs::exists(file)) << file;
+    return dsemfem_test::read_checkpoint_dataset(file, name);
   }
 
   fs::path folder(const std::string &name)

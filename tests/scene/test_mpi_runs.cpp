@@ -1,14 +1,19 @@
 // dsemfem under mpirun: an FEM scene on two ranks writes one run folder (rank 0 alone writes the
 // log, the resolved scene and the summary; the fields are collective) with the one-rank result;
-// a DSEM scene, which runs threaded on one rank, is refused with exit code 2 and one message.
+// a DSEM scene, which runs threaded on one rank, is refused with exit code 2 and one message;
+// FEM checkpoints written on two ranks restart on two ranks (and on one) to round-off.
+#include "CheckpointDataset.h"
 #include "CommandRunner.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -74,4 +79,87 @@ TEST(MpiRuns, DsemSceneOnTwoRanksIsRefusedOnce)
   EXPECT_EQ(count(r.output, "dsemfem: error"), 1u) << r.output;
   EXPECT_NE(r.output.find("mpirun -np"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+namespace
+{
+  fs::path fresh(const std::string &name)
+  {
+    const fs::path p = fs::temp_directory_path() / ("dsemfem_mpi_restart_" + name);
+    fs::remove_all(p);
+    return p;
+  }
+
+  std::string set(const std::string &assignment) { return " --set \"" + assignment + "\""; }
+
+  // `base + full` on two ranks in one go, and `base + first` + restart with `base + full`, also on
+  // two ranks; the final checkpoints' datasets agree to `tolerance` relative. Returns the folders.
+  std::array<fs::path, 3> expect_two_rank_restart(const std::string &base, const std::string &full,
+                                                  const std::string &first, const std::vector<std::string> &datasets,
+                                                  const std::string &name)
+  {
+    const std::array<fs::path, 3> f{{fresh(name + "_full"), fresh(name + "_first"), fresh(name + "_second")}};
+    auto r = run_on_two_ranks(base + full + " --out " + f[0].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = run_on_two_ranks(base + first + " --out " + f[1].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = run_on_two_ranks(base + full + " --restart " + (f[1] / "checkpoint.h5").string() + " --out " + f[2].string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(count(read(f[2] / "log.txt"), "restart from"), 1u) << r.output;
+    for (const std::string &d : datasets)
+      {
+        const double difference = dsemfem_test::relative_difference(
+          dsemfem_test::read_checkpoint_dataset(f[0] / "checkpoint.h5", d),
+          dsemfem_test::read_checkpoint_dataset(f[2] / "checkpoint.h5", d));
+        EXPECT_LE(difference, 1e-12) << d << " differs after the restart on two ranks";
+        std::printf("%s, two ranks, %s: relative difference after restart %.3g\n", name.c_str(), d.c_str(), difference);
+      }
+    return f;
+  }
+} // namespace
+
+TEST(MpiRuns, StaticFemRestartOnTwoRanksIsReproduced)
+{
+  // The J2 clamped plate of Restart.StaticFemPlasticRunIsReproduced, coarser (and sigma_y = 180
+  // MPa, so that this mesh yields before the checkpoint): 12 load steps, and
+  // 9 + checkpoint + restart + 3, with yielding on both sides of the checkpoint. CG + AMG: MUMPS
+  // on two ranks is not reproducible from run to run (two identical two-rank runs of the 8 x 8 x 2
+  // plate differ by up to 7e-10 relative in the residual), so it could not show what a restart
+  // changes; CG + AMG on a fixed number of ranks repeats its arithmetic exactly.
+  const std::string base = "run " + dsemfem_test::scene_path("fem_clamped_plate.prm") + " --quiet" +
+                           set("FEM/subdivisions = 4, 4, 2") + set("FEM/linear solver = cg-amg") +
+                           set("Material/yield stress = 180e6") + set("Output/field outputs = 12");
+  const auto f = expect_two_rank_restart(base, "", set("Analysis/end time = 0.75") + set("Analysis/load steps = 9"),
+                                         {"solution", "residual", "point_history", "previous_internal_force", "scalars"},
+                                         "static");
+  EXPECT_GT(dsemfem_test::read_checkpoint_dataset(f[1] / "checkpoint.h5", "scalars")[2], 0.0) << "no yielding before";
+  // Cell-wise storage: the two-rank checkpoint also restarts on one rank, and matches the one-rank
+  // run to the solvers' tolerances (CG to 1e-10 relative on another partition).
+  const fs::path one = fresh("static_one_rank"), one_full = fresh("static_one_rank_full");
+  auto r = dsemfem_test::run_dsemfem(base + " --restart " + (f[1] / "checkpoint.h5").string() + " --out " + one.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = dsemfem_test::run_dsemfem(base + " --out " + one_full.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char *d : {"solution", "point_history"})
+    {
+      const double difference =
+        dsemfem_test::relative_difference(dsemfem_test::read_checkpoint_dataset(one_full / "checkpoint.h5", d),
+                                          dsemfem_test::read_checkpoint_dataset(one / "checkpoint.h5", d));
+      EXPECT_LE(difference, 1e-8) << d;
+      std::printf("static, two-rank checkpoint restarted on one rank, %s: relative difference to the one-rank run %.3g\n",
+                  d, difference);
+    }
+}
+
+TEST(MpiRuns, ExplicitFemRestartOnTwoRanksIsReproduced)
+{
+  // The J2 cantilever of Restart.ExplicitFemPlasticRunIsReproducedBitwise, 2 x 150 steps.
+  const std::string base = "run " + dsemfem_test::scene_path("fem_cantilever_vibration.prm") + " --quiet" +
+                           set("FEM/subdivisions = 10, 1, 1") + set("Analysis/time step = 2.5e-7") +
+                           set("Output/field outputs = 4") + set("Material/plasticity = j2") +
+                           set("Material/yield stress = 1e6") + set("Loads/forces = x+ : 0, 0, -400*t/7.5e-5");
+  expect_two_rank_restart(base, set("Analysis/end time = 7.5e-5"), set("Analysis/end time = 3.75e-5"),
+                          {"solution", "residual", "point_history", "velocity", "acceleration", "internal_force",
+                           "external_force", "scalars", "energies", "run"},
+                          "explicit");
 }
