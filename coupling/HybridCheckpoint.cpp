@@ -7,6 +7,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <memory>
 #include <sstream>
 
 namespace coupling
@@ -18,15 +19,6 @@ namespace coupling
   {
     constexpr const char *static_format = "dsemfem hybrid static checkpoint 1";
     constexpr const char *explicit_format = "dsemfem hybrid explicit checkpoint 1";
-
-    void require_one_rank(const HybridProblem &problem, const std::string &file)
-    {
-      const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(problem.communicator());
-      if (ranks != 1)
-        throw dsem::InputError("--restart", file, "a run on one MPI rank (hybrid checkpoints are written and read on "
-                                                  "one rank in this version; this run has " +
-                                                    std::to_string(ranks) + ")");
-    }
 
     void check_bonds(const CheckpointFile &f, const HybridProblem &problem)
     {
@@ -52,23 +44,28 @@ namespace coupling
   void HybridCheckpoint::write(const std::filesystem::path &file, const HybridProblem &p,
                                const HybridStaticSolver &solver, std::size_t step, const std::vector<double> &run)
   {
-    require_one_rank(p, file.string());
-    CheckpointFile f = CheckpointFile::create(file, static_format, fingerprint(p, nullptr));
-    f.write("scalars", std::vector<double>{p.fem().time(), double(step), p.fem().plastic_dissipation(),
-                                           solver.lattice_state().plastic_work});
-    f.write("run", run);
-    fem::FemCheckpoint::write_problem(&f, p.fem());
-    DsemCheckpoint::write_field(f, "u_dsem", p.dsem_displacement());
-    DsemCheckpoint::write_plastic_state(f, solver.lattice_state());
-    f.write("lattice_residual", solver.lattice_residual());
-    f.write("bond_states", p.dsem().bond_states());
-    f.commit();
+    std::unique_ptr<CheckpointFile> f;
+    if (p.is_root())
+      f = std::make_unique<CheckpointFile>(CheckpointFile::create(file, static_format, fingerprint(p, nullptr)));
+    fem::FemCheckpoint::write_problem(f.get(), p.fem());
+    if (!f)
+      return;
+    f->write("scalars", std::vector<double>{p.fem().time(), double(step), p.fem().plastic_dissipation(),
+                                            solver.lattice_state().plastic_work});
+    f->write("run", run);
+    DsemCheckpoint::write_field(*f, "u_dsem", p.dsem_displacement());
+    DsemCheckpoint::write_plastic_state(*f, solver.lattice_state());
+    f->write("lattice_residual", solver.lattice_residual());
+    f->write("bond_states", p.dsem().bond_states());
+    f->commit();
   }
 
   void HybridCheckpoint::write(const std::filesystem::path &file, const HybridProblem &p, const HybridDynamics &d,
                                std::size_t step, const std::vector<double> &run)
   {
-    require_one_rank(p, file.string());
+    // Every part of the explicit state lives on root.
+    if (!p.is_root())
+      return;
     CheckpointFile f = CheckpointFile::create(file, explicit_format, fingerprint(p, &d));
     const HybridDynamics::State s = d.state();
     const HybridDynamics::Energies &e = s.energies;
@@ -76,6 +73,7 @@ namespace coupling
                                            e.kinetic_fem, e.strain_fem, e.kinetic_dsem, e.strain_dsem,
                                            e.external_work});
     f.write("run", run);
+    f.write("ranks", std::vector<double>{double(dealii::Utilities::MPI::n_mpi_processes(p.communicator()))});
     f.write("u_fem", s.u_fem);
     f.write("v_fem", s.v_fem);
     f.write("fem_kinetic", s.fem_kinetic);
@@ -91,27 +89,40 @@ namespace coupling
   HybridCheckpoint::Content HybridCheckpoint::read(const std::filesystem::path &file, const HybridProblem &p,
                                                    const HybridDynamics *d)
   {
-    require_one_rank(p, file.string());
-    const CheckpointFile f = CheckpointFile::open(file, d ? explicit_format : static_format, fingerprint(p, d));
-    check_bonds(f, p);
+    const MPI_Comm comm = p.communicator();
+    const std::unique_ptr<CheckpointFile> f =
+      fem::FemCheckpoint::open(file, d ? explicit_format : static_format, fingerprint(p, d), comm);
+    fem::FemCheckpoint::on_root(comm, [&]() { check_bonds(*f, p); });
     Content c;
     const std::size_t n_s = p.dsem().n_spheres();
-    c.run = f.read_doubles("run");
+    c.run = fem::FemCheckpoint::read_scalars(f.get(), p.fem(), "run", 0);
     if (!d)
       {
-        const std::vector<double> scalars = f.read_doubles("scalars", 4);
+        const std::vector<double> scalars = fem::FemCheckpoint::read_scalars(f.get(), p.fem(), "scalars", 4);
         c.time = c.fem.time = scalars[0];
         c.step = static_cast<std::size_t>(scalars[1]);
         c.fem.plastic_dissipation = scalars[2];
-        fem::FemCheckpoint::read_problem(&f, p.fem(), c.fem);
-        c.u_dsem = DsemCheckpoint::read_field(f, "u_dsem", n_s);
-        c.lattice = p.dsem().initial_state();
-        DsemCheckpoint::read_plastic_state(f, c.lattice);
-        c.lattice.plastic_work = scalars[3];
-        c.lattice_residual = f.read_doubles("lattice_residual", 3 * n_s);
+        fem::FemCheckpoint::read_problem(f.get(), p.fem(), c.fem);
+        // The lattice lives on root.
+        fem::FemCheckpoint::on_root(comm, [&]() {
+          c.u_dsem = DsemCheckpoint::read_field(*f, "u_dsem", n_s);
+          c.lattice = p.dsem().initial_state();
+          DsemCheckpoint::read_plastic_state(*f, c.lattice);
+          c.lattice.plastic_work = scalars[3];
+          c.lattice_residual = f->read_doubles("lattice_residual", 3 * n_s);
+        });
         return c;
       }
-    const std::vector<double> scalars = f.read_doubles("scalars", 10);
+    // Full FE vectors in the DoF numbering, which depends on the partition.
+    const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+    fem::FemCheckpoint::on_root(comm, [&]() {
+      const double written = f->read_doubles("ranks", 1)[0];
+      if (written != ranks)
+        f->refuse("a checkpoint written on " + std::to_string(ranks) + " MPI rank(s), like this run (explicit hybrid "
+                  "checkpoints hold FE vectors in the DoF numbering of their run; this one was written on " +
+                  std::to_string(static_cast<unsigned int>(written)) + ")");
+    });
+    const std::vector<double> scalars = fem::FemCheckpoint::read_scalars(f.get(), p.fem(), "scalars", 10);
     HybridDynamics::State &s = c.dynamics;
     c.time = s.time = scalars[0];
     c.step = static_cast<std::size_t>(scalars[1]);
@@ -119,21 +130,25 @@ namespace coupling
     HybridDynamics::Energies &e = s.energies;
     e.kinetic_fem = scalars[5], e.strain_fem = scalars[6], e.kinetic_dsem = scalars[7], e.strain_dsem = scalars[8];
     e.external_work = scalars[9];
-    const std::size_t n_fem = p.fem().n_dofs();
-    s.u_fem = f.read_doubles("u_fem", n_fem);
-    s.v_fem = f.read_doubles("v_fem", n_fem);
-    s.fem_kinetic = f.read_doubles("fem_kinetic", n_fem);
-    s.fem_strain = f.read_doubles("fem_strain", n_fem);
-    s.u_dsem = DsemCheckpoint::read_field(f, "u_dsem", n_s);
-    s.v_dsem = DsemCheckpoint::read_field(f, "v_dsem", n_s);
-    s.dsem_kinetic = f.read_doubles("dsem_kinetic", 3 * n_s);
-    s.dsem_strain = f.read_doubles("dsem_strain", 3 * n_s);
+    fem::FemCheckpoint::on_root(comm, [&]() {
+      const std::size_t n_fem = p.fem().n_dofs();
+      s.u_fem = f->read_doubles("u_fem", n_fem);
+      s.v_fem = f->read_doubles("v_fem", n_fem);
+      s.fem_kinetic = f->read_doubles("fem_kinetic", n_fem);
+      s.fem_strain = f->read_doubles("fem_strain", n_fem);
+      s.u_dsem = DsemCheckpoint::read_field(*f, "u_dsem", n_s);
+      s.v_dsem = DsemCheckpoint::read_field(*f, "v_dsem", n_s);
+      s.dsem_kinetic = f->read_doubles("dsem_kinetic", 3 * n_s);
+      s.dsem_strain = f->read_doubles("dsem_strain", 3 * n_s);
+    });
     return c;
   }
 
   void HybridCheckpoint::restore(const Content &c, HybridProblem &p, HybridStaticSolver &solver)
   {
     fem::FemCheckpoint::restore_problem(c.fem, p.fem());
+    if (!p.is_root())
+      return;
     p.dsem_displacement() = c.u_dsem;
     solver.restore(c.lattice, c.lattice_residual);
   }

@@ -9,7 +9,10 @@
 //    loads, the last step's energies);
 // both with the step, the bond states (compared, not restored: hybrid runs break no bonds, and the
 // coupled tangent was built with the scene's bonds) and the runner's statistics over the steps so
-// far. One MPI rank in this version, like FemCheckpoint.
+// far. Collective on several MPI ranks: the FE side of static runs is stored cell by cell through
+// FemCheckpoint (gathered on rank 0); the lattice and the explicit state live on rank 0, which
+// alone writes and reads the file (its errors are thrown on every rank). An explicit checkpoint
+// holds FE vectors in the DoF numbering of its run: it is refused on another number of ranks.
 #pragma once
 
 #include "coupling/HybridDynamics.h"

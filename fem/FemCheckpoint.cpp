@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -212,48 +213,10 @@ namespace fem
       std::vector<std::size_t> index_; // owned cell -> stored position
     };
 
-    // Collective opening: root opens and checks; an error there is thrown on every rank.
-    std::unique_ptr<CheckpointFile> open_on_root(const std::filesystem::path &file, const std::string &format,
-                                                 const std::string &fingerprint, MPI_Comm comm)
-    {
-      std::unique_ptr<CheckpointFile> f;
-      std::string error[3];
-      const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
-      if (root)
-        try
-          {
-            f = std::make_unique<CheckpointFile>(CheckpointFile::open(file, format, fingerprint));
-          }
-        catch (const dsem::InputError &e)
-          {
-            error[0] = e.parameter(), error[1] = e.value(), error[2] = e.allowed();
-          }
-      for (std::string &text : error)
-        text = dealii::Utilities::MPI::broadcast(comm, text, 0);
-      if (!error[0].empty())
-        throw dsem::InputError(error[0], error[1], error[2]);
-      return f;
-    }
-
-    // Root reads (with the size check when n > 0), every rank receives; a read error on root is
-    // thrown on every rank.
     std::vector<double> read_everywhere(const CheckpointFile *f, const std::string &name, std::size_t n, MPI_Comm comm)
     {
       std::vector<double> v;
-      std::string error[3];
-      if (f)
-        try
-          {
-            v = n > 0 ? f->read_doubles(name, n) : f->read_doubles(name);
-          }
-        catch (const dsem::InputError &e)
-          {
-            error[0] = e.parameter(), error[1] = e.value(), error[2] = e.allowed();
-          }
-      for (std::string &text : error)
-        text = dealii::Utilities::MPI::broadcast(comm, text, 0);
-      if (!error[0].empty())
-        throw dsem::InputError(error[0], error[1], error[2]);
+      FemCheckpoint::on_root(comm, [&]() { v = n > 0 ? f->read_doubles(name, n) : f->read_doubles(name); });
       broadcast(v, comm);
       return v;
     }
@@ -269,6 +232,32 @@ namespace fem
 
     const char *const dynamics_vectors[4] = {"velocity", "acceleration", "internal_force", "external_force"};
   } // namespace
+
+  void FemCheckpoint::on_root(MPI_Comm comm, const std::function<void()> &work)
+  {
+    std::string error[3];
+    if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+      try
+        {
+          work();
+        }
+      catch (const dsem::InputError &e)
+        {
+          error[0] = e.parameter(), error[1] = e.value(), error[2] = e.allowed();
+        }
+    for (std::string &text : error)
+      text = dealii::Utilities::MPI::broadcast(comm, text, 0);
+    if (!error[0].empty())
+      throw dsem::InputError(error[0], error[1], error[2]);
+  }
+
+  std::unique_ptr<CheckpointFile> FemCheckpoint::open(const std::filesystem::path &file, const std::string &format,
+                                                      const std::string &fingerprint, MPI_Comm comm)
+  {
+    std::unique_ptr<CheckpointFile> f;
+    on_root(comm, [&]() { f = std::make_unique<CheckpointFile>(CheckpointFile::open(file, format, fingerprint)); });
+    return f;
+  }
 
   std::string FemCheckpoint::fingerprint(const SolidMechanicsProblem &p)
   {
@@ -405,7 +394,7 @@ namespace fem
 
   FemCheckpoint::Content FemCheckpoint::read(const std::filesystem::path &file, const SolidMechanicsProblem &p)
   {
-    const std::unique_ptr<CheckpointFile> f = open_on_root(file, format_name, fingerprint(p), p.mpi_communicator());
+    const std::unique_ptr<CheckpointFile> f = open(file, format_name, fingerprint(p), p.mpi_communicator());
     Content c;
     const std::vector<double> scalars = read_scalars(f.get(), p, "scalars", 6);
     c.time = scalars[0];
@@ -453,7 +442,7 @@ namespace fem
                                                       double time_step)
   {
     const std::unique_ptr<CheckpointFile> f =
-      open_on_root(file, explicit_format_name, explicit_fingerprint(p, time_step), p.mpi_communicator());
+      open(file, explicit_format_name, explicit_fingerprint(p, time_step), p.mpi_communicator());
     Content c;
     const std::vector<double> scalars = read_scalars(f.get(), p, "scalars", 4);
     const std::vector<double> energies = read_scalars(f.get(), p, "energies", 7);

@@ -18,6 +18,8 @@
 #include "fem/StaticSolver.h"
 
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,6 +80,12 @@ namespace fem
     static void read_problem(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem, Content &content);
     static std::vector<double> read_owned(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem,
                                           const std::string &name);
+    // Collective opening: rank 0 opens and checks (dsem::CheckpointFile::open); nullptr on the
+    // other ranks. An InputError on rank 0 is thrown on every rank.
+    static std::unique_ptr<dsem::CheckpointFile> open(const std::filesystem::path &file, const std::string &format,
+                                                      const std::string &fingerprint, MPI_Comm communicator);
+    // Runs `work` on rank 0 only; a dsem::InputError it throws there is thrown on every rank.
+    static void on_root(MPI_Comm communicator, const std::function<void()> &work);
     // A dataset of n values (any number for n = 0) on every rank.
     static std::vector<double> read_scalars(const dsem::CheckpointFile *file, const SolidMechanicsProblem &problem,
                                             const std::string &name, std::size_t n);

@@ -270,8 +270,7 @@ namespace dsemfem
           folder.message("restart from " + restart_->file + " at load step " + std::to_string(restart_->step) +
                          " (t = " + format(fem.time()) + ")");
       }
-    // Checkpoints with every field output (one rank: see HybridCheckpoint).
-    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
+    // Checkpoints with every field output (collective; rank 0 writes).
     const auto start = Clock::now();
     record(first_step - 1, fem.time(), 0, 0.0, true);
     dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
@@ -286,7 +285,7 @@ namespace dsemfem
         const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
         if (history_step || field_step)
           record(k, t, report.iterations, report.residual, field_step);
-        if (field_step && checkpoints)
+        if (field_step)
           coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, *solver_, k,
                                             {double(total_iterations), double(max_iterations), worst_residual});
         progress.update(k, t, std::to_string(report.iterations) + " it, residual " + format(report.residual));
@@ -409,7 +408,6 @@ namespace dsemfem
       }
     else if (root)
       d.set_initial_state(u0, v0, ud, vd);
-    const bool checkpoints = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1;
 
     std::vector<std::array<double, 3>> probe_points;
     for (const auto &probe : model.output.probes)
@@ -465,7 +463,7 @@ namespace dsemfem
               }
             if (field_step && model.output.write_fields)
               output.write(d.time());
-            if (field_step && checkpoints)
+            if (field_step)
               coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, d, k,
                                                 {E0, worst_energy, worst_tie, scale});
             output_seconds += seconds_since(t_out);

@@ -3,8 +3,8 @@
 // Static analyses: one monolithic coupled solve per load step. Dynamic analyses: the explicit
 // bridging-domain scheme with Coupling/subcycles lattice steps per FE step (pressures, body force,
 // initial velocities, fixed supports; no region forces or moving supports in this version). Writes history.csv, the ParaView
-// collection hybrid.pvd (both sides, weights as fields), checkpoint.h5 at every field output (one
-// MPI rank: coupling/HybridCheckpoint) and the summary.
+// collection hybrid.pvd (both sides, weights as fields), checkpoint.h5 at every field output
+// (coupling/HybridCheckpoint) and the summary.
 #pragma once
 
 #include "apps/commands/SceneRunner.h"
@@ -31,7 +31,7 @@ namespace dsemfem
     static std::unique_ptr<SceneRunner> make(const Scene &scene);
     ~HybridRunner() override;
     void run(dsem::RunFolder &folder, nlohmann::json &summary) override;
-    // Continue from a checkpoint.h5 of an earlier run of this scene on one rank (static: at one
+    // Continue from a checkpoint.h5 of an earlier run of this scene (static: at one
     // of this scene's load steps; explicit: before the end). Throws dsem::InputError.
     void restart_from(const std::string &checkpoint) override;
 

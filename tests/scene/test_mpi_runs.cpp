@@ -1,7 +1,8 @@
 // dsemfem under mpirun: an FEM scene on two ranks writes one run folder (rank 0 alone writes the
 // log, the resolved scene and the summary; the fields are collective) with the one-rank result;
 // a DSEM scene, which runs threaded on one rank, is refused with exit code 2 and one message;
-// FEM checkpoints written on two ranks restart on two ranks (and on one) to round-off.
+// FEM and hybrid checkpoints written on two ranks restart on two ranks (FEM also on one) to
+// round-off, and a bad checkpoint is refused once.
 #include "CheckpointDataset.h"
 #include "CommandRunner.h"
 
@@ -162,4 +163,58 @@ TEST(MpiRuns, ExplicitFemRestartOnTwoRanksIsReproduced)
                           {"solution", "residual", "point_history", "velocity", "acceleration", "internal_force",
                            "external_force", "scalars", "energies", "run"},
                           "explicit");
+}
+
+TEST(MpiRuns, HybridRestartsOnTwoRanksAreReproduced)
+{
+  // Explicit: the bar pulse with subcycling (all explicit state on rank 0, the FE loads and the
+  // output distributed), 2 x ~97 FE steps.
+  const std::string bar = "run " + dsemfem_test::scene_path("hybrid_bar_pulse.prm") + " --quiet" +
+                          set("Output/field outputs = 4");
+  expect_two_rank_restart(bar, set("Analysis/end time = 1.2e-4"), set("Analysis/end time = 6e-5"),
+                          {"u_fem", "v_fem", "u_dsem_x", "u_dsem_y", "u_dsem_z", "v_dsem_x", "v_dsem_y", "v_dsem_z",
+                           "scalars", "run"},
+                          "hybrid_explicit");
+  // Static: the coarse hybrid clamped plate (FE distributed and stored cell-wise, lattice on rank
+  // 0), elastic with the nonlinear lattice, 4 load steps of 1 MPa, and 2 + restart + 2.
+  const std::string plate = "run " + dsemfem_test::scene_path("hybrid_clamped_plate.prm") + " --quiet" +
+                            set("FEM/subdivisions = 10, 10, 1") + set("DSEM/layers = 3") +
+                            set("Output/field outputs = 4");
+  expect_two_rank_restart(plate, set("Analysis/end time = 4") + set("Analysis/load steps = 4"),
+                          set("Analysis/end time = 2") + set("Analysis/load steps = 2"),
+                          {"solution", "residual", "point_history", "u_dsem_x", "u_dsem_y", "u_dsem_z", "lattice_residual",
+                           "scalars", "run"},
+                          "hybrid_static");
+}
+
+TEST(MpiRuns, CorruptOrForeignCheckpointIsRefusedOnceOnTwoRanks)
+{
+  // Rank 0 reads the file; its refusal is every rank's (exit 2, one message, no run folder).
+  const fs::path text = fs::temp_directory_path() / "dsemfem_mpi_text_checkpoint.h5", out = fresh("refused");
+  std::ofstream(text) << "not an HDF5 file";
+  auto r = run_on_two_ranks("run " + dsemfem_test::scene_path("fem_clamped_plate.prm") + " --restart " + text.string() +
+                            " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(count(r.output, "dsemfem: error"), 1u) << r.output;
+  EXPECT_NE(r.output.find("corrupt"), std::string::npos) << r.output;
+  // A static FEM checkpoint for the explicit FEM scene.
+  const fs::path first = fresh("refused_first");
+  r = run_on_two_ranks("run " + dsemfem_test::scene_path("fem_clamped_plate.prm") + " --quiet" +
+                       set("FEM/subdivisions = 4, 4, 2") + set("Analysis/load steps = 1") + " --out " + first.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_on_two_ranks("run " + dsemfem_test::scene_path("fem_cantilever_vibration.prm") + " --restart " +
+                       (first / "checkpoint.h5").string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(count(r.output, "dsemfem: error"), 1u) << r.output;
+  EXPECT_NE(r.output.find("FEM explicit checkpoint"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  // An explicit hybrid checkpoint of one rank on two (its FE vectors are in one rank's numbering).
+  const fs::path bar = fresh("refused_bar");
+  const std::string scene = "run " + dsemfem_test::scene_path("hybrid_bar_pulse.prm") + " --quiet";
+  r = dsemfem_test::run_dsemfem(scene + set("Analysis/end time = 1e-5") + " --out " + bar.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_on_two_ranks(scene + " --restart " + (bar / "checkpoint.h5").string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("written on 2 MPI rank(s), like this run"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
