@@ -30,7 +30,7 @@ namespace
 
   fs::path folder(const std::string &name)
   {
-    const fs::path p = fs::temp_directory_path() / ("dsemfem_restart_" + name);
+    const fs::path p = dsemfem_test::temporary_path("dsemfem_restart_" + name);
     fs::remove_all(p);
     return p;
   }
@@ -126,8 +126,8 @@ TEST(Restart, PlasticRunWithBreakingIsReproducedBitwise)
   const std::string overrides = quoted("Material/plasticity = j2") + quoted("Analysis/time step = 1e-7") +
                                 quoted("Boundary conditions/constraints = x- : fixed; x+ : displacement x = 2e-1 * t");
   expect_restart_reproduces("notched_bar_fracture.prm", overrides, "8.5e-5", "1.7e-4", "plastic");
-  std::ifstream first(folder("check").parent_path() / "dsemfem_restart_plastic_first/summary.json");
-  std::ifstream full(folder("check").parent_path() / "dsemfem_restart_plastic_full/summary.json");
+  std::ifstream first(dsemfem_test::temporary_path("dsemfem_restart_plastic_first") / "summary.json");
+  std::ifstream full(dsemfem_test::temporary_path("dsemfem_restart_plastic_full") / "summary.json");
   const nlohmann::json a = nlohmann::json::parse(first), b = nlohmann::json::parse(full);
   EXPECT_GT(b["broken_bonds"].get<int>(), a["broken_bonds"].get<int>()) << "no bond broke after the checkpoint";
   EXPECT_GT(b["energies"]["plastic_work"].get<double>(), 0.0);
@@ -148,7 +148,7 @@ TEST(Restart, ForeignOrCorruptCheckpointsAreRefused)
   EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
   // A corrupt file.
-  const fs::path corrupt = fs::temp_directory_path() / "dsemfem_corrupt_checkpoint.h5";
+  const fs::path corrupt = dsemfem_test::temporary_path("dsemfem_corrupt_checkpoint.h5");
   std::ofstream(corrupt) << "not an HDF5 file";
   r = run_dsemfem("run " + scene_path("cantilever_vibration.prm") + " --restart " + corrupt.string() + " --out " +
                   out.string());
@@ -263,8 +263,8 @@ TEST(Restart, ExplicitFemPlasticRunIsReproducedBitwise)
   expect_explicit_fem_restart(quoted("Material/plasticity = j2") + quoted("Material/yield stress = 1e6") +
                                 quoted("Loads/forces = x+ : 0, 0, -400*t/7.5e-5"),
                               "fem_explicit_plastic");
-  const nlohmann::json first = read_json(folder("check").parent_path() / "dsemfem_restart_fem_explicit_plastic_first/summary.json");
-  const nlohmann::json full = read_json(folder("check").parent_path() / "dsemfem_restart_fem_explicit_plastic_full/summary.json");
+  const nlohmann::json first = read_json(dsemfem_test::temporary_path("dsemfem_restart_fem_explicit_plastic_first") / "summary.json");
+  const nlohmann::json full = read_json(dsemfem_test::temporary_path("dsemfem_restart_fem_explicit_plastic_full") / "summary.json");
   EXPECT_GT(first["results"]["plastic_dissipation"].get<double>(), 0.0) << "no yielding before the checkpoint";
   EXPECT_GT(full["results"]["plastic_dissipation"].get<double>(), first["results"]["plastic_dissipation"].get<double>());
 }
@@ -357,10 +357,10 @@ TEST(Restart, ForeignOrCorruptHybridAndFemCheckpointsAreRefused)
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("FEM checkpoint"), std::string::npos) << r.output;
   // A checkpoint that ends mid-file (truncated) and one that is not HDF5, for hybrid and explicit FEM scenes.
-  const fs::path truncated = fs::temp_directory_path() / "dsemfem_truncated_checkpoint.h5";
+  const fs::path truncated = dsemfem_test::temporary_path("dsemfem_truncated_checkpoint.h5");
   fs::copy_file(checkpoint, truncated, fs::copy_options::overwrite_existing);
   fs::resize_file(truncated, fs::file_size(truncated) / 2);
-  const fs::path text = fs::temp_directory_path() / "dsemfem_text_checkpoint.h5";
+  const fs::path text = dsemfem_test::temporary_path("dsemfem_text_checkpoint.h5");
   std::ofstream(text) << "not an HDF5 file";
   for (const std::string &scene : {hybrid + longer, "run " + scene_path("hybrid_bar_pulse.prm"), fem_explicit_base("")})
     for (const fs::path &bad : {truncated, text})

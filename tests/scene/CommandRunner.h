@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <sys/wait.h>
 
@@ -24,6 +26,14 @@ namespace dsemfem_test
       output += buffer.data();
     const int status = pipe ? pclose(pipe) : -1;
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  }
+
+  // A file or folder in the temporary directory, named per source tree: test runs of several
+  // checkouts on one machine do not overwrite each other's run folders.
+  inline std::filesystem::path temporary_path(const std::string &name)
+  {
+    const std::size_t tree = std::hash<std::string>{}(DSEMFEM_SOURCE_DIR) % 1000000;
+    return std::filesystem::temp_directory_path() / ("tree" + std::to_string(tree) + "_" + name);
   }
 
   inline std::string scene_path(const std::string &name)

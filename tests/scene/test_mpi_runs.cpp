@@ -86,7 +86,7 @@ namespace
 {
   fs::path fresh(const std::string &name)
   {
-    const fs::path p = fs::temp_directory_path() / ("dsemfem_mpi_restart_" + name);
+    const fs::path p = dsemfem_test::temporary_path("dsemfem_mpi_restart_" + name);
     fs::remove_all(p);
     return p;
   }
@@ -190,7 +190,7 @@ TEST(MpiRuns, HybridRestartsOnTwoRanksAreReproduced)
 TEST(MpiRuns, CorruptOrForeignCheckpointIsRefusedOnceOnTwoRanks)
 {
   // Rank 0 reads the file; its refusal is every rank's (exit 2, one message, no run folder).
-  const fs::path text = fs::temp_directory_path() / "dsemfem_mpi_text_checkpoint.h5", out = fresh("refused");
+  const fs::path text = dsemfem_test::temporary_path("dsemfem_mpi_text_checkpoint.h5"), out = fresh("refused");
   std::ofstream(text) << "not an HDF5 file";
   auto r = run_on_two_ranks("run " + dsemfem_test::scene_path("fem_clamped_plate.prm") + " --restart " + text.string() +
                             " --out " + out.string());
