@@ -31,14 +31,6 @@ namespace fem
 
     bool is_root(const SolidMechanicsProblem &p) { return dealii::Utilities::MPI::this_mpi_process(p.mpi_communicator()) == 0; }
 
-    std::vector<double> owned_values(const VectorType &v)
-    {
-      std::vector<double> out;
-      for (const auto i : v.locally_owned_elements())
-        out.push_back(v(i));
-      return out;
-    }
-
     void set_owned_values(VectorType &v, const std::vector<double> &values)
     {
       std::size_t k = 0;
