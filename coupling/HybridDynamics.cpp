@@ -1,6 +1,7 @@
 #include "coupling/HybridDynamics.h"
 
 #include "dsem/base/InputError.h"
+#include "dsem/base/SingleOpenMpThread.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -98,7 +99,10 @@ namespace coupling
         for (std::size_t j = 0; j < tied_fem_dofs_.size(); ++j)
           B.coeffRef(j, j) += m_fem_[tied_fem_dofs_[j]];
         B_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
-        B_->compute(B);
+        {
+          const dsem::SingleOpenMpThread serial; // CHOLMOD: see SingleOpenMpThread
+          B_->compute(B);
+        }
 
         u_fem_.assign(n, 0.0);
         v_fem_.assign(n, 0.0);
@@ -244,7 +248,11 @@ namespace coupling
               g[row] = v_dsem_.component(c)[tied[k]] - Gv;
             }
         const Eigen::VectorXd Mg = m_tied_.cwiseProduct(g);
-        const Eigen::VectorXd y = B_->solve(G_tied_.transpose() * Mg);
+        Eigen::VectorXd y;
+        {
+          const dsem::SingleOpenMpThread serial;
+          y = B_->solve(G_tied_.transpose() * Mg);
+        }
         const Eigen::VectorXd lambda = Mg - m_tied_.cwiseProduct(G_tied_ * y);
         const Eigen::VectorXd fem_correction = G_tied_.transpose() * lambda;
         for (std::size_t j = 0; j < tied_fem_dofs_.size(); ++j)

@@ -2,6 +2,7 @@
 
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
+#include "dsem/base/SingleOpenMpThread.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/affine_constraints.h>
@@ -131,6 +132,7 @@ namespace coupling
     Eigen::SparseMatrix<double> K_all(n_all, n_all);
     K_all.setFromTriplets(t.begin(), t.end());
     const Eigen::SparseMatrix<double> K_reduced = P_.transpose() * (K_all * P_);
+    const dsem::SingleOpenMpThread serial; // CHOLMOD: see SingleOpenMpThread
     if (!cholesky_)
       {
         cholesky_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>();
@@ -278,7 +280,11 @@ namespace coupling
             Eigen::VectorXd g(n_unknowns_);
             for (std::size_t i = 0; i < n_unknowns_; ++i)
               g[i] = r.reduced[i];
-            const Eigen::VectorXd dq = cholesky_->solve(-g);
+            Eigen::VectorXd dq;
+            {
+              const dsem::SingleOpenMpThread serial;
+              dq = cholesky_->solve(-g);
+            }
             for (std::size_t i = 0; i < u_fem.size(); ++i)
               if (fem_unknown_[i] >= 0)
                 u_fem[i] += dq[fem_unknown_[i]];

@@ -1,6 +1,7 @@
 #include "dsem/solvers/StaticNewtonSolver.h"
 
 #include "dsem/base/RunFailure.h"
+#include "dsem/base/SingleOpenMpThread.h"
 #include "dsem/bonds/TangentStiffness.h"
 
 #include <Eigen/CholmodSupport>
@@ -107,13 +108,16 @@ namespace dsem
             }
         Eigen::SparseMatrix<double> Kff(n_free_, n_free_);
         Kff.setFromTriplets(entries.begin(), entries.end());
-        if (!analysed || Kff.nonZeros() != analysed_non_zeros)
-          {
-            cholesky.analyzePattern(Kff);
-            analysed = true;
-            analysed_non_zeros = Kff.nonZeros();
-          }
-        cholesky.factorize(Kff);
+        {
+          const SingleOpenMpThread serial; // CHOLMOD: see SingleOpenMpThread
+          if (!analysed || Kff.nonZeros() != analysed_non_zeros)
+            {
+              cholesky.analyzePattern(Kff);
+              analysed = true;
+              analysed_non_zeros = Kff.nonZeros();
+            }
+          cholesky.factorize(Kff);
+        }
         if (cholesky.info() != Eigen::Success)
           {
             // Tell a singular system (unrestrained body) from an indefinite one (unstable model).
@@ -144,7 +148,11 @@ namespace dsem
             throw RunFailure(why.str());
           }
         const Eigen::Map<const Eigen::VectorXd> rhs(r.data(), static_cast<long>(r.size()));
-        Eigen::VectorXd du = cholesky.solve(rhs);
+        Eigen::VectorXd du;
+        {
+          const SingleOpenMpThread serial;
+          du = cholesky.solve(rhs);
+        }
         if (newton_krylov)
           du = krylov_step(t, u, rhs, cholesky, du);
 
@@ -213,7 +221,11 @@ namespace dsem
     struct CholeskyPreconditioner
     {
       const Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> &cholesky;
-      Eigen::VectorXd solve(const Eigen::VectorXd &b) const { return cholesky.solve(b); }
+      Eigen::VectorXd solve(const Eigen::VectorXd &b) const
+      {
+        const SingleOpenMpThread serial;
+        return cholesky.solve(b);
+      }
     };
   } // namespace
 
