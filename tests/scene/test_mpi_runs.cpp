@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -251,14 +252,23 @@ TEST(MpiRuns, DsemTangentialCellsClassicSpringsAndDampingOnTwoRanksEqualOneRank)
 {
   // Tangential cell terms (nu = 0.2) with the uniform rule (their coefficients next to the cut
   // depend on the cells beyond the ghost plane) and Rayleigh damping; classic springs.
-  // Cundall damping, also between 2 and 3 ranks.
+  // Cundall damping, also between 2 and 3 ranks. Its force follows sign(v), so round-off in the
+  // still parts of the bar grows: the runs compared use one OpenMP thread each (threads order the
+  // row kernel's sums differently; with two, one rank differs from two ranks by 3e-3).
   expect_ranks_equal_one_rank(2, "objective_nu02_uniform_rayleigh",
                               "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/boundary rule = uniform' "
                               "--set 'DSEM/Dynamics/damping = rayleigh' --set 'DSEM/Dynamics/rayleigh alpha = 2e4' "
                               "--set 'DSEM/Dynamics/rayleigh beta = 2e-9'");
   expect_ranks_equal_one_rank(2, "classic_nu02", "--set 'Material/Poisson ratio = 0.2' --set 'DSEM/stiffness model = classic'");
+  const char *threads = std::getenv("OMP_NUM_THREADS");
+  const std::string previous = threads ? threads : "";
+  ::setenv("OMP_NUM_THREADS", "1", 1);
   expect_ranks_equal_one_rank(2, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
   expect_ranks_equal(2, 3, "cundall", "--set 'DSEM/Dynamics/damping = cundall' --set 'DSEM/Dynamics/cundall alpha = 0.1'");
+  if (threads)
+    ::setenv("OMP_NUM_THREADS", previous.c_str(), 1);
+  else
+    ::unsetenv("OMP_NUM_THREADS");
   // (Adaptive damping is not compared: its coefficient divides by velocities that are round-off
   // in the still parts of the bar, so even one rank's run changes by 8% in its kinetic energy
   // between 1 and 2 OpenMP threads.)
