@@ -122,64 +122,72 @@ namespace dsemfem
           if (std::abs(x[0] - 0.48) < 1e-9 && std::abs(x[1] - 0.48) < 1e-9 && std::abs(x[2] - 0.003) < 1e-9)
             centre = s;
         }
-      nlohmann::json out;
-      std::vector<double> reference;
-      for (unsigned int m : {1u, 5u})
+      // Both lattice kinematics: nonlinear (the scenes' default: the lattice's own force kernel)
+      // and linearised (a sparse tangent product per substep).
+      nlohmann::json all;
+      for (const bool linearised : {false, true})
         {
-          std::vector<double> times, history;
-          double energy_error = 0;
-          for (unsigned int r = 0; r < n_repeats; ++r)
+          const char *kinematics = linearised ? "linearised" : "nonlinear";
+          nlohmann::json out;
+          std::vector<double> reference;
+          for (unsigned int m : {1u, 5u})
             {
-              coupling::HybridDynamics dynamics(problem, true, m);
-              // In-plane Gaussian bump of u_x in the FE part 0.1 m from the patch, at rest.
-              const auto &points = dynamics.fem_points();
-              std::vector<double> u(points.size(), 0.0), v(points.size(), 0.0);
-              for (std::size_t i = 0; i < points.size(); i += 3)
+              std::vector<double> times, history;
+              double energy_error = 0;
+              for (unsigned int r = 0; r < n_repeats; ++r)
                 {
-                  const double dx = points[i][0] - 0.36, dy = points[i][1] - 0.48, sigma = 6 * h;
-                  u[i] = 1e-6 * std::exp(-(dx * dx + dy * dy) / (sigma * sigma));
+                  coupling::HybridDynamics dynamics(problem, linearised, m);
+                  // In-plane Gaussian bump of u_x in the FE part 0.1 m from the patch, at rest.
+                  const auto &points = dynamics.fem_points();
+                  std::vector<double> u(points.size(), 0.0), v(points.size(), 0.0);
+                  for (std::size_t i = 0; i < points.size(); i += 3)
+                    {
+                      const double dx = points[i][0] - 0.36, dy = points[i][1] - 0.48, sigma = 6 * h;
+                      u[i] = 1e-6 * std::exp(-(dx * dx + dy * dy) / (sigma * sigma));
+                    }
+                  const std::size_t n_s = problem.dsem().n_spheres();
+                  dynamics.set_initial_state(u, v, dsem::VectorField(n_s), dsem::VectorField(n_s));
+                  const dsem::Stopwatch start;
+                  double E0 = -1;
+                  energy_error = 0;
+                  history.clear();
+                  const auto n_steps = static_cast<std::size_t>(std::lround(n_lattice_steps / m));
+                  for (std::size_t k = 0; k < n_steps; ++k)
+                    {
+                      dynamics.advance();
+                      const double e = dynamics.energies().total();
+                      if (E0 < 0)
+                        E0 = e;
+                      energy_error = std::max(energy_error, std::abs(e - E0) / E0);
+                      if ((k + 1) * m % 5 == 0)
+                        history.push_back(problem.dsem_displacement().x[centre]);
+                    }
+                  times.push_back(start.seconds());
                 }
-              const std::size_t n_s = problem.dsem().n_spheres();
-              dynamics.set_initial_state(u, v, dsem::VectorField(n_s), dsem::VectorField(n_s));
-              const dsem::Stopwatch start;
-              double E0 = -1;
-              energy_error = 0;
-              history.clear();
-              const auto n_steps = static_cast<std::size_t>(std::lround(n_lattice_steps / m));
-              for (std::size_t k = 0; k < n_steps; ++k)
-                {
-                  dynamics.advance();
-                  const double e = dynamics.energies().total();
-                  if (E0 < 0)
-                    E0 = e;
-                  energy_error = std::max(energy_error, std::abs(e - E0) / E0);
-                  if ((k + 1) * m % 5 == 0)
-                    history.push_back(problem.dsem_displacement().x[centre]);
-                }
-              times.push_back(start.seconds());
+              if (m == 1)
+                reference = history;
+              double difference = 0, peak = 0;
+              for (std::size_t i = 0; i < history.size() && i < reference.size(); ++i)
+                difference = std::max(difference, std::abs(history[i] - reference[i])),
+                peak = std::max(peak, std::abs(reference[i]));
+              difference /= peak;
+              const double time = Benchmark::median(times);
+              std::printf("subcycling (%s lattice) m = %u: %.0f lattice steps in %.2f s, max energy error %.3f%%, patch "
+                          "centre u_x history against m = 1: max difference %.3f%% of its peak\n",
+                          kinematics, m, n_lattice_steps, time, 100 * energy_error, 100 * difference);
+              out["m" + std::to_string(m)] = {{"seconds", time},
+                                              {"max_energy_error", energy_error},
+                                              {"history_difference_to_m1", difference}};
             }
-          if (m == 1)
-            reference = history;
-          double difference = 0, peak = 0;
-          for (std::size_t i = 0; i < history.size() && i < reference.size(); ++i)
-            difference = std::max(difference, std::abs(history[i] - reference[i])),
-            peak = std::max(peak, std::abs(reference[i]));
-          difference /= peak;
-          const double time = Benchmark::median(times);
-          std::printf("subcycling m = %u: %.0f lattice steps in %.2f s, max energy error %.3f%%, patch centre u_x history "
-                      "against m = 1: max difference %.3f%% of its peak\n",
-                      m, n_lattice_steps, time, 100 * energy_error, 100 * difference);
-          out["m" + std::to_string(m)] = {{"seconds", time},
-                                          {"max_energy_error", energy_error},
-                                          {"history_difference_to_m1", difference}};
+          out["fem_dofs"] = problem.fem().n_dofs();
+          out["spheres"] = problem.dsem().n_spheres();
+          out["speedup_m5"] = out["m1"]["seconds"].get<double>() / out["m5"]["seconds"].get<double>();
+          std::printf("subcycling speed-up (%s lattice) m = 5 against m = 1: %.2fx (%u FE DoFs, %zu spheres)\n",
+                      kinematics, out["speedup_m5"].get<double>(), static_cast<unsigned int>(problem.fem().n_dofs()),
+                      problem.dsem().n_spheres());
+          all[kinematics] = out;
         }
-      out["fem_dofs"] = problem.fem().n_dofs();
-      out["spheres"] = problem.dsem().n_spheres();
-      out["speedup_m5"] = out["m1"]["seconds"].get<double>() / out["m5"]["seconds"].get<double>();
-      std::printf("subcycling speed-up m = 5 against m = 1: %.2fx (%u FE DoFs, %zu spheres)\n",
-                  out["speedup_m5"].get<double>(), static_cast<unsigned int>(problem.fem().n_dofs()),
-                  problem.dsem().n_spheres());
-      return out;
+      return all;
     }
   } // namespace
 
