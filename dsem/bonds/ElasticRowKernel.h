@@ -1,6 +1,7 @@
 // The elastic force loop written for speed (issue 8): lattice rows along x are processed as
-// contiguous vectors (implicit neighbour offsets, one-byte stiffness codes read contiguously,
-// a missing bond is a zero stiffness, so the loops have no branches and vectorise), and rows are
+// contiguous vectors (implicit neighbour offsets; one-byte stiffness codes expanded into values
+// once per row, most rows being one code apart from their ends; a missing bond is a zero
+// stiffness, so the loops have no branches and vectorise), and rows are
 // distributed over threads in two colours of slabs so that no two threads ever write the same
 // sphere (forward bonds and cells reach one row or plane beyond their own). Elastic lattices only;
 // plasticity and fracture use the general loop in InternalForce.
