@@ -4,9 +4,11 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <stdexcept>
 
 namespace dsemfem
@@ -20,6 +22,8 @@ namespace dsemfem
       std::filesystem::temp_directory_path() / ("dsemfem_fem_bench_" + std::to_string(::getpid()) + ".json");
     const std::string command = "'" + program.string() + "' solvers explicit --json '" + json.string() + "'";
     const dsem::Stopwatch clock;
+    std::cout << std::flush; // the benchmark's heading before the program's own lines
+    std::fflush(stdout);
     const int status = std::system(command.c_str());
     if (status != 0)
       throw std::runtime_error("fem benchmark: '" + command + "' failed with status " + std::to_string(status));
