@@ -34,6 +34,7 @@ add_library(dsem
   calibration/StiffnessCalibration.cpp
   contact/PenaltyContact.cpp
   integrators/ExplicitIntegrator.cpp
+  integrators/StableTimeStep.cpp
   io/DsemCheckpoint.cpp
   io/DsemOutput.cpp
   io/LatticeProbe.cpp

@@ -2,6 +2,7 @@
 
 #include "dsem/bonds/CellTerms.h"
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -188,5 +189,56 @@ namespace dsem
     Eigen::SparseMatrix<double> K(3 * n, 3 * n);
     K.setFromTriplets(t.begin(), t.end());
     return K;
+  }
+
+  std::vector<double> TangentStiffness::absolute_row_sums(const LatticeStiffness &k)
+  {
+    const CubicLattice &lat = k.lattice();
+    const std::size_t n = lat.n_spheres();
+    std::vector<double> row(3 * n, 0.0);
+    const double zero[3] = {0, 0, 0};
+    for (std::size_t s = 0; s < n; ++s)
+      for (int d = 0; d < CubicLattice::n_directions; ++d)
+        if (lat.has_bond(s, d))
+          {
+            double K[3][3];
+            TangentStiffness::bond_block(k, s, d, zero, K);
+            const std::size_t j = s + lat.offset(d);
+            for (int a = 0; a < 3; ++a)
+              {
+                const double sum = 2 * (std::abs(K[a][0]) + std::abs(K[a][1]) + std::abs(K[a][2]));
+                row[3 * s + a] += sum;
+                row[3 * j + a] += sum;
+              }
+          }
+    if (k.model() == StiffnessModel::objective)
+      {
+        std::vector<std::array<double, 24>> code_rows(k.volumetric_table().size());
+        std::vector<bool> known(code_rows.size(), false);
+        const double uc[8][3] = {};
+        for (std::size_t c = 0; c < n; ++c)
+          {
+            const std::uint8_t code = k.cell_codes()[c];
+            if (!code)
+              continue;
+            if (!known[code])
+              {
+                double Kc[24][24];
+                TangentStiffness::cell_matrix(k, c, uc, Kc);
+                for (int A = 0; A < 24; ++A)
+                  {
+                    double sum = 0;
+                    for (int B = 0; B < 24; ++B)
+                      sum += std::abs(Kc[A][B]);
+                    code_rows[code][A] = sum;
+                  }
+                known[code] = true;
+              }
+            const auto corners = lat.cell_spheres(c);
+            for (int A = 0; A < 24; ++A)
+              row[3 * corners[A / 3] + A % 3] += code_rows[code][A];
+          }
+      }
+    return row;
   }
 } // namespace dsem

@@ -34,5 +34,9 @@ namespace dsem
                            double plastic = 0.0, bool yielding = false);
     // 24 x 24 tangent of the cell terms of cell c (objective model) at corner displacements uc.
     static void cell_matrix(const LatticeStiffness &stiffness, std::size_t c, const double uc[8][3], double Kc[24][24]);
+    // Per dof (3 s + c), sum over j of |K_ij| at the reference configuration, accumulated term by
+    // term (|a + b| <= |a| + |b| keeps a Gershgorin bound rigorous) without assembling K; cells
+    // with the same code share one reference matrix. Rows are accumulated in lattice order.
+    static std::vector<double> absolute_row_sums(const LatticeStiffness &stiffness);
   };
 } // namespace dsem

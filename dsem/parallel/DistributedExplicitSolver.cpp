@@ -5,9 +5,11 @@
 #include "dsem/base/RunFailure.h"
 #include "dsem/bonds/TangentStiffness.h"
 #include "dsem/calibration/StiffnessCalibration.h"
+#include "dsem/integrators/StableTimeStep.h"
 #include "dsem/io/ProgressLine.h"
 #include "dsem/parallel/SlabOutput.h"
 #include "dsem/system/DsemSystem.h"
+#include "dsem/system/SettingNames.h"
 
 // The C interface only (dsem links MPI::MPI_C, not the deprecated C++ bindings).
 #define OMPI_SKIP_MPICXX 1
@@ -36,18 +38,6 @@ namespace dsem
 
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
-    const char *name_of(StiffnessModel m) { return m == StiffnessModel::classic ? "classic" : "objective"; }
-    const char *name_of(BoundaryRule r)
-    {
-      switch (r)
-        {
-        case BoundaryRule::uniform: return "uniform";
-        case BoundaryRule::seed: return "seed";
-        case BoundaryRule::calibrated: return "calibrated";
-        default: return "cell";
-        }
-    }
-    const char *name_of(GeometryConvention c) { return c == GeometryConvention::centres ? "centres" : "filled"; }
 
     int world_size()
     {
@@ -167,36 +157,16 @@ namespace dsem
       select(v.region, "Initial conditions/velocity", ignored);
 
     // The time step as DsemSimulation chooses and checks it.
-    const Analysis &analysis = model_.analysis;
-    const double omega = omega_max_bound();
-    time_step_bound_ = 2.0 / omega;
-    if (settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0)
-      {
-        const double xi = 0.5 * settings_.rayleigh_beta * omega;
-        time_step_bound_ *= std::sqrt(1 + xi * xi) - xi;
-      }
+    time_step_bound_ = StableTimeStep::bound(omega_max_bound(), settings_);
     const double interior_step = spacing_ / std::sqrt(model_.material.p_wave_modulus() / model_.material.density);
-    if (analysis.time_step > 0)
-      {
-        if (analysis.time_step > time_step_bound_ && !settings_.allow_unstable_time_step)
-          throw InputError("Analysis/time step", format("%.6g", analysis.time_step),
-                           format("(0, %.6g] s: the rigorous stability bound of this lattice (L/c_P = %.6g s); "
-                                  "0 chooses %.6g s automatically",
-                                  time_step_bound_, interior_step, analysis.time_step_safety * time_step_bound_));
-        time_step_ = analysis.time_step;
-      }
-    else
-      time_step_ = analysis.time_step_safety * time_step_bound_;
-    if (analysis.end_time / std::max(time_step_, 1e-300) > 1e10)
-      throw InputError("Analysis/end time", format("%.6g", analysis.end_time),
-                       format("at most 1e10 time steps of %.6g s", time_step_));
+    time_step_ = StableTimeStep::choose(model_.analysis, settings_, time_step_bound_, interior_step);
 
     has_loads_ = !model_.loads.pressures.empty() || !model_.loads.forces.empty() || model_.loads.body_force[0] != 0 ||
                  model_.loads.body_force[1] != 0 || model_.loads.body_force[2] != 0;
     keeps_old_force_ = settings_.damping == Damping::adaptive ||
                        (settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0);
     // A whole number of steps to the end time (DsemSimulation::run_dynamic).
-    dt_ = analysis.end_time / std::ceil(analysis.end_time / time_step_ - 1e-9);
+    dt_ = model_.analysis.end_time / std::ceil(model_.analysis.end_time / time_step_ - 1e-9);
   }
 
   DistributedExplicitSolver::~DistributedExplicitSolver() = default;
@@ -431,53 +401,7 @@ namespace dsem
     // reference (an owned row gets exactly the bonds and cells touching its sphere, all with the
     // whole lattice's stiffness), then the largest over all ranks. Rows are accumulated in the
     // whole lattice's order, so the bound is the one-rank bound bit for bit.
-    const CubicLattice &lat = slab_->lattice();
-    const LatticeStiffness &k = slab_->stiffness();
-    const std::size_t n = lat.n_spheres();
-    std::vector<double> row(3 * n, 0.0);
-    const double zero[3] = {0, 0, 0};
-    for (std::size_t s = 0; s < n; ++s)
-      for (int d = 0; d < CubicLattice::n_directions; ++d)
-        if (lat.has_bond(s, d))
-          {
-            double K[3][3];
-            TangentStiffness::bond_block(k, s, d, zero, K);
-            const std::size_t j = s + lat.offset(d);
-            for (int a = 0; a < 3; ++a)
-              {
-                const double sum = 2 * (std::abs(K[a][0]) + std::abs(K[a][1]) + std::abs(K[a][2]));
-                row[3 * s + a] += sum;
-                row[3 * j + a] += sum;
-              }
-          }
-    if (k.model() == StiffnessModel::objective)
-      {
-        std::vector<std::array<double, 24>> code_rows(k.volumetric_table().size());
-        std::vector<bool> known(code_rows.size(), false);
-        const double uc[8][3] = {};
-        for (std::size_t c = 0; c < n; ++c)
-          {
-            const std::uint8_t code = k.cell_codes()[c];
-            if (!code)
-              continue;
-            if (!known[code])
-              {
-                double Kc[24][24];
-                TangentStiffness::cell_matrix(k, c, uc, Kc);
-                for (int A = 0; A < 24; ++A)
-                  {
-                    double sum = 0;
-                    for (int B = 0; B < 24; ++B)
-                      sum += std::abs(Kc[A][B]);
-                    code_rows[code][A] = sum;
-                  }
-                known[code] = true;
-              }
-            const auto corners = lat.cell_spheres(c);
-            for (int A = 0; A < 24; ++A)
-              row[3 * corners[A / 3] + A % 3] += code_rows[code][A];
-          }
-      }
+    const std::vector<double> row = TangentStiffness::absolute_row_sums(slab_->stiffness());
     double omega2 = 0;
     for (std::size_t s : owned_)
       for (int a = 0; a < 3; ++a)

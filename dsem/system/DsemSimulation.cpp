@@ -3,10 +3,12 @@
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
+#include "dsem/integrators/StableTimeStep.h"
 #include "dsem/io/DsemOutput.h"
 #include "dsem/io/ProgressLine.h"
 #include "dsem/solvers/DynamicRelaxationSolver.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
+#include "dsem/system/SettingNames.h"
 
 #include <chrono>
 #include <filesystem>
@@ -26,19 +28,6 @@ namespace dsem
     }
 
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
-
-    const char *name_of(StiffnessModel m) { return m == StiffnessModel::classic ? "classic" : "objective"; }
-    const char *name_of(BoundaryRule r)
-    {
-      switch (r)
-        {
-        case BoundaryRule::uniform: return "uniform";
-        case BoundaryRule::seed: return "seed";
-        case BoundaryRule::calibrated: return "calibrated";
-        default: return "cell";
-        }
-    }
-    const char *name_of(GeometryConvention c) { return c == GeometryConvention::centres ? "centres" : "filled"; }
   } // namespace
 
   DsemSimulation::DsemSimulation(const Model &model, const DsemSettings &settings,
@@ -49,20 +38,10 @@ namespace dsem
     const double bound = system_->time_step_bound();
     const bool explicit_steps =
       analysis.type == Analysis::Type::dynamic || settings.static_method == StaticMethod::dynamic_relaxation;
-    if (analysis.type == Analysis::Type::dynamic && analysis.time_step > 0)
-      {
-        if (analysis.time_step > bound && !settings.allow_unstable_time_step)
-          throw InputError("Analysis/time step", format("%.6g", analysis.time_step),
-                           format("(0, %.6g] s: the rigorous stability bound of this lattice (L/c_P = %.6g s); "
-                                  "0 chooses %.6g s automatically",
-                                  bound, system_->interior_critical_step(), analysis.time_step_safety * bound));
-        time_step_ = analysis.time_step;
-      }
+    if (analysis.type == Analysis::Type::dynamic)
+      time_step_ = StableTimeStep::choose(analysis, settings, bound, system_->interior_critical_step());
     else if (explicit_steps)
       time_step_ = analysis.time_step_safety * bound;
-    if (analysis.type == Analysis::Type::dynamic && analysis.end_time / std::max(time_step_, 1e-300) > 1e10)
-      throw InputError("Analysis/end time", format("%.6g", analysis.end_time),
-                       format("at most 1e10 time steps of %.6g s", time_step_));
     // Output regions must select spheres: check now, before any file exists.
     for (const NamedRegion &p : model.output.probes)
       system_->select(p.region, "Output/probes");

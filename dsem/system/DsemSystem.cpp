@@ -6,6 +6,7 @@
 #include "dsem/calibration/PlateCellProblem.h"
 #include "dsem/calibration/SeedClassCalibration.h"
 #include "dsem/calibration/StiffnessCalibration.h"
+#include "dsem/integrators/StableTimeStep.h"
 
 #include <algorithm>
 #include <cmath>
@@ -541,55 +542,9 @@ namespace dsem
   double DsemSystem::omega_max_bound() const
   {
     // Gershgorin on M^-1 K at the reference configuration: omega^2 <= max over dofs of
-    // sum_j |K_ij| / m_i, accumulated term by term (|a + b| <= |a| + |b| keeps it rigorous)
-    // without assembling K. Cells with the same code share one reference matrix.
-    const CubicLattice &lat = *lattice_;
-    const LatticeStiffness &k = *stiffness_;
-    const std::size_t n = lat.n_spheres();
-    std::vector<double> row(3 * n, 0.0);
-    const double zero[3] = {0, 0, 0};
-    for (std::size_t s = 0; s < n; ++s)
-      for (int d = 0; d < CubicLattice::n_directions; ++d)
-        if (lat.has_bond(s, d))
-          {
-            double K[3][3];
-            TangentStiffness::bond_block(k, s, d, zero, K);
-            const std::size_t j = s + lat.offset(d);
-            for (int a = 0; a < 3; ++a)
-              {
-                const double sum = 2 * (std::abs(K[a][0]) + std::abs(K[a][1]) + std::abs(K[a][2]));
-                row[3 * s + a] += sum;
-                row[3 * j + a] += sum;
-              }
-          }
-    if (k.model() == StiffnessModel::objective)
-      {
-        std::vector<std::array<double, 24>> code_rows(k.volumetric_table().size());
-        std::vector<bool> known(code_rows.size(), false);
-        const double uc[8][3] = {};
-        for (std::size_t c = 0; c < n; ++c)
-          {
-            const std::uint8_t code = k.cell_codes()[c];
-            if (!code)
-              continue;
-            if (!known[code])
-              {
-                double Kc[24][24];
-                TangentStiffness::cell_matrix(k, c, uc, Kc);
-                for (int A = 0; A < 24; ++A)
-                  {
-                    double sum = 0;
-                    for (int B = 0; B < 24; ++B)
-                      sum += std::abs(Kc[A][B]);
-                    code_rows[code][A] = sum;
-                  }
-                known[code] = true;
-              }
-            const auto corners = lat.cell_spheres(c);
-            for (int A = 0; A < 24; ++A)
-              row[3 * corners[A / 3] + A % 3] += code_rows[code][A];
-          }
-      }
+    // sum_j |K_ij| / m_i.
+    std::vector<double> row = TangentStiffness::absolute_row_sums(*stiffness_);
+    const std::size_t n = lattice_->n_spheres();
     if (contact_)
       for (double &r : row)
         r += 2 * contact_->stiffness() * settings_.max_contacts;
@@ -601,14 +556,7 @@ namespace dsem
 
   double DsemSystem::time_step_bound() const
   {
-    const double omega = omega_max_bound();
-    double dt = 2.0 / omega;
-    if (settings_.damping == Damping::rayleigh && settings_.rayleigh_beta > 0)
-      {
-        const double xi = 0.5 * settings_.rayleigh_beta * omega;
-        dt *= std::sqrt(1 + xi * xi) - xi;
-      }
-    return dt;
+    return StableTimeStep::bound(omega_max_bound(), settings_);
   }
 
   double DsemSystem::interior_critical_step() const
