@@ -22,8 +22,10 @@ add_library(dsemfem_app
   bench/RooflineBenchmark.cpp
   bench/StaticScalingBenchmark.cpp
   report/DsemPlateSolver.cpp
+  report/DynamicBucklingReport.cpp
   report/FemPlateSolver.cpp
   report/HybridPlateSolver.cpp
+  report/LoadPeaks.cpp
   report/PlateBendingBenchmark.cpp
   report/PlateBendingReport.cpp
   report/PlateComparison.cpp

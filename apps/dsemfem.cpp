@@ -5,6 +5,7 @@
 //   dsemfem run SCENE.prm [--out DIR] [--force] [--set "Material/Young modulus = 70e9"]
 //   dsemfem run --print-parameters            every scene parameter, default, range, meaning
 //   dsemfem report plate-bending [--out DIR]  FEM-vs-DSEM accuracy report (main validation)
+//   dsemfem report dynamic-buckling [--out DIR]  platen-compressed strip: load peaks vs squash/FEM
 //   dsemfem study crack-refinement            crack-zone refinement study
 //   dsemfem check stability SCENE             time-step and model stability verdict
 //   dsemfem bench [...]                       performance benchmarks (figures + JSON)
@@ -38,6 +39,7 @@ namespace
               << "  run SCENE [--out DIR] [--force] [--set P=V]   run a scene into a run folder\n"
               << "  run --print-parameters [--format F]          list every scene parameter\n"
               << "  report plate-bending [--layers ...] [--out DIR]  FEM-vs-DSEM accuracy report\n"
+              << "  report dynamic-buckling [--rules ...] [--out DIR] dynamic buckling of a strip: load peaks\n"
               << "  study crack-refinement [--out DIR]           crack-zone refinement study\n"
               << "  check stability SCENE                        stability verdict for a scene\n"
               << "  bench [NAME ...]                             performance benchmarks\n"

@@ -11,6 +11,7 @@ add_library(fem
   ExplicitDynamics.cpp
   FemPostProcessor.cpp
   LinearBuckling.cpp
+  SlitMesh.cpp
 )
 target_include_directories(fem PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(fem)

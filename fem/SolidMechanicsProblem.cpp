@@ -2,6 +2,7 @@
 
 #include "dsem/base/InputError.h"
 #include "fem/LinearElasticity.h"
+#include "fem/SlitMesh.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/mpi_remote_point_evaluation.h>
@@ -68,11 +69,6 @@ namespace fem
       throw dsem::InputError("Material/plasticity", "spring", "none or j2 for the FEM (spring is a DSEM model)");
     if (settings.degree < 1 || settings.degree > 2)
       throw dsem::InputError("FEM/degree", std::to_string(settings.degree), "1 or 2");
-    // A box mesh has no slit; a crack must come with a mesh that contains it.
-    if (!model.geometry.cracks.empty() && settings.mesh_file.empty())
-      throw dsem::InputError("Geometry/cracks", model.geometry.cracks.front().text,
-                             "no cracks with the FEM box mesh: give a Gmsh mesh whose faces form the crack "
-                             "(FEM/mesh file), or remove the crack");
 
     // Scene constraints become displacement conditions; a velocity is integrated in time.
     const std::string parameter = "Boundary conditions/constraints";
@@ -159,6 +155,11 @@ namespace fem
         const std::vector<unsigned int> repetitions(settings_.subdivisions.begin(), settings_.subdivisions.end());
         GridGenerator::subdivided_hyper_rectangle(coarse, repetitions, Point<dim>(g.origin[0], g.origin[1], g.origin[2]),
                                                   Point<dim>(upper[0], upper[1], upper[2]));
+        // Cracks along cell faces are cut into the box mesh; a Gmsh mesh must contain its own.
+        double cell_size = std::numeric_limits<double>::max();
+        for (unsigned int d = 0; d < dim; ++d)
+          cell_size = std::min(cell_size, g.size[d] / settings_.subdivisions[d]);
+        SlitMesh::cut(coarse, g.cracks, g.origin, upper, 1e-6 * cell_size);
       }
     else
       {

@@ -36,6 +36,7 @@ add_executable(test_scene
   scene/test_scene_reader.cpp
   scene/test_command_line.cpp
   scene/test_dsem_runs.cpp
+  report/test_load_peaks.cpp
 )
 dsemfem_setup_dealii_target(test_scene)
 target_link_libraries(test_scene dsemfem_app GTest::gtest_main)
@@ -89,7 +90,7 @@ gtest_discover_tests(test_reliability DISCOVERY_TIMEOUT 60)
 
 # The plate-bending report at its reduced size, through the dsemfem binary (needs the plotting
 # script's python3-matplotlib, which scripts/setup installs).
-add_executable(test_report report/test_plate_bending_report.cpp)
+add_executable(test_report report/test_plate_bending_report.cpp report/test_dynamic_buckling_report.cpp)
 target_link_libraries(test_report PRIVATE dsem_base GTest::gtest_main)
 target_compile_definitions(test_report PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
                                                DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

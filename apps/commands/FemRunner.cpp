@@ -417,7 +417,8 @@ namespace dsemfem
         const fem::StaticSolver::StepReport step = solver.advance_to(t);
         max_iterations = std::max(max_iterations, step.n_newton_iterations);
         const bool history = is_output_step(k, n, out.n_history_outputs);
-        const bool fields = is_output_step(k, n, out.n_field_outputs);
+        const bool fields =
+          is_output_step(k, n, out.n_field_outputs) || out.reaches_field_time(analysis.end_time * double(k - 1) / n, t);
         if (history || fields)
           post_->update();
         if (history)
@@ -493,10 +494,11 @@ namespace dsemfem
     // brought the stresses up to date.
     for (std::size_t k = first_step; k <= n; ++k)
       {
+        const double time_before = p.time();
         dynamics.advance();
         const double balance = dynamics.energies().relative_balance();
         worst_balance = std::max(worst_balance, std::abs(dynamics.energies().balance()));
-        const bool fields = is_output_step(k, n, out.n_field_outputs);
+        const bool fields = is_output_step(k, n, out.n_field_outputs) || out.reaches_field_time(time_before, p.time());
         snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), fields);
         if (fields)
           fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, dynamics, {worst_balance});

@@ -282,7 +282,8 @@ namespace dsemfem
         max_iterations = std::max(max_iterations, report.iterations);
         worst_residual = std::max(worst_residual, report.residual);
         const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
-        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        const bool field_step = is_output_step(k, n, model.output.n_field_outputs) ||
+                                model.output.reaches_field_time(model.analysis.end_time * double(k - 1) / n, t);
         if (history_step || field_step)
           record(k, t, report.iterations, report.residual, field_step);
         if (field_step)
@@ -428,6 +429,7 @@ namespace dsemfem
     dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
     for (std::size_t k = first_step; k <= n; ++k)
       {
+        const double time_before = d.time();
         d.advance();
         double e[6] = {d.energies().kinetic_fem, d.energies().strain_fem, d.energies().kinetic_dsem,
                        d.energies().strain_dsem, 0, root ? d.constraint_violation() : 0.0};
@@ -442,7 +444,8 @@ namespace dsemfem
         worst_energy = std::max(worst_energy, std::abs(balance));
         worst_tie = std::max(worst_tie, e[5]);
         const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
-        const bool field_step = is_output_step(k, n, model.output.n_field_outputs);
+        const bool field_step =
+          is_output_step(k, n, model.output.n_field_outputs) || model.output.reaches_field_time(time_before, d.time());
         if (history_step || field_step)
           {
             const auto t_out = Clock::now();

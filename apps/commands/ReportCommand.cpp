@@ -1,5 +1,6 @@
 #include "apps/commands/ReportCommand.h"
 
+#include "apps/report/DynamicBucklingReport.h"
 #include "apps/report/PlateBendingReport.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
@@ -38,10 +39,83 @@ namespace dsemfem
         throw dsem::InputError(option, item, allowed);
       return value;
     }
+    // `dsemfem report dynamic-buckling [options]` (arguments without the report name).
+    int dynamic_buckling(const std::vector<std::string> &arguments)
+    {
+      const std::string default_scene = std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/strip_dynamic_buckling.prm";
+      po::options_description options("dsemfem report dynamic-buckling options");
+      options.add_options()("help,h", "show this help")(
+        "scene", po::value<std::string>()->default_value(default_scene),
+        "the benchmark scene (DSEM, dynamic; its FEM and Buckling subsections define the FEM reference)")(
+        "set,s", po::value<std::vector<std::string>>()->composing(),
+        "override a scene parameter for every run: 'Subsection/Parameter name = value' (repeatable)")(
+        "rules", po::value<std::string>()->default_value("uniform,calibrated"),
+        "DSEM boundary rules, one dynamic run each, comma-separated (uniform, cell, seed, calibrated)")(
+        "smoothing", po::value<double>()->default_value(2e-5),
+        "moving-average window [s] of the load before the peaks are found (a few wave transits "
+        "of the strip; 0: none)")(
+        "peak-drop", po::value<double>()->default_value(0.1),
+        "a peak counts once the smoothed load falls by this fraction of its maximum, in (0, 1)")(
+        "fem", po::value<std::string>()->default_value("on"),
+        "on or off: the FEM linear buckling load of the same strip (the elastic reference)")(
+        "load-reaction", po::value<std::string>()->default_value("platen"),
+        "the Output/reactions entry of the loading end")(
+        "end-probe", po::value<std::string>()->default_value("platen"),
+        "the Output/probes entry of the loading end (its x displacement is the shortening)")(
+        "deflection-probe", po::value<std::string>()->default_value("centre"),
+        "the Output/probes entry whose z displacement is the transverse deflection")(
+        "out,o", po::value<std::string>()->default_value("runs/dynamic_buckling"), "report folder")(
+        "force,f", "overwrite a completed report folder")(
+        "no-plots", "skip the plotting script (report.json and peaks.csv are still written)");
+      po::variables_map vm;
+      try
+        {
+          po::store(po::command_line_parser(arguments).options(options).run(), vm);
+          po::notify(vm);
+        }
+      catch (const po::error &e)
+        {
+          throw dsem::InputError("dsemfem report arguments", e.what(), "see dsemfem report dynamic-buckling --help");
+        }
+      if (vm.count("help"))
+        {
+          std::cout << "Usage: dsemfem report dynamic-buckling [options]\n\n"
+                    << "Compresses the steel strip of data/scenes/strip_dynamic_buckling.prm between rigid platens\n"
+                    << "at constant velocity with DSEM (j2, contact), once per boundary rule; finds the peaks of\n"
+                    << "the platen load against shortening and sets the first against the squash load and the FEM\n"
+                    << "linear buckling load (docs/validation.md). Writes report.md, PNG plots, peaks.csv,\n"
+                    << "report.json and one run folder per rule into the report folder.\n\n"
+                    << options << "\n";
+          return dsem::exit_success;
+        }
+      DynamicBucklingReport::Options o;
+      o.scene_file = vm["scene"].as<std::string>();
+      if (vm.count("set"))
+        o.overrides = vm["set"].as<std::vector<std::string>>();
+      o.rules = split(vm["rules"].as<std::string>());
+      o.smoothing_window = vm["smoothing"].as<double>();
+      o.peak_drop = vm["peak-drop"].as<double>();
+      const std::string fem = vm["fem"].as<std::string>();
+      if (fem != "on" && fem != "off")
+        throw dsem::InputError("--fem", fem, "on or off");
+      o.fem_reference = fem == "on";
+      o.load_reaction = vm["load-reaction"].as<std::string>();
+      o.end_probe = vm["end-probe"].as<std::string>();
+      o.deflection_probe = vm["deflection-probe"].as<std::string>();
+      o.out = vm["out"].as<std::string>();
+      o.force = vm.count("force") > 0;
+      o.plots = vm.count("no-plots") == 0;
+      DynamicBucklingReport report(o);
+      report.run();
+      std::cout << "report: " << (o.out / "report.md").string() << "\n";
+      return dsem::exit_success;
+    }
   } // namespace
 
   int ReportCommand::main(const std::vector<std::string> &arguments)
   {
+    if (!arguments.empty() && arguments[0] == "dynamic-buckling")
+      return dynamic_buckling(std::vector<std::string>(arguments.begin() + 1, arguments.end()));
     const std::string default_scene = std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/plate_bending.prm";
     po::options_description options("dsemfem report plate-bending options");
     options.add_options()("help,h", "show this help")(
@@ -87,7 +161,8 @@ namespace dsemfem
       }
     if (vm.count("help") || vm.count("list"))
       {
-        std::cout << "Usage: dsemfem report plate-bending [options]\n\n"
+        std::cout << "Usage: dsemfem report plate-bending [options]\n"
+                  << "       dsemfem report dynamic-buckling [options] (see dsemfem report dynamic-buckling --help)\n\n"
                   << "Runs the clamped-plate benchmark (docs/validation.md) with the FEM (reference, with its\n"
                   << "mesh convergence) and the DSEM variants, and writes report.md, PNG plots, CSV files and\n"
                   << "report.json into the report folder.\n\n"
@@ -97,9 +172,10 @@ namespace dsemfem
         return dsem::exit_success;
       }
     if (!vm.count("report"))
-      throw dsem::InputError("report name", "(none)", "plate-bending");
+      throw dsem::InputError("report name", "(none)", "plate-bending or dynamic-buckling");
     if (vm["report"].as<std::string>() != "plate-bending")
-      throw dsem::InputError("report name", vm["report"].as<std::string>(), "plate-bending");
+      throw dsem::InputError("report name", vm["report"].as<std::string>(),
+                             "plate-bending or dynamic-buckling (given first: dsemfem report dynamic-buckling ...)");
 
     PlateBendingReport::Options o;
     o.scene_file = vm["scene"].as<std::string>();

@@ -97,6 +97,10 @@ namespace dsemfem
     s.enter_subsection("Output");
     s.declare_bool("write fields", true, "Write XDMF+HDF5 field snapshots (fields.xdmf).");
     s.declare_integer("field outputs", 20, 1, 100000, "Number of field snapshots over the run (the final state is always written).");
+    s.declare_text("field times", "", "a comma-separated list of (pseudo-)times in (0, end time]",
+                   "Extra field snapshots: one at the first step that reaches each of these times\n"
+                   "(dynamic: physical time [s]; static: load time), in addition to 'field outputs'.\n"
+                   "Example: 1e-3, 2.5e-3");
     s.declare_integer("history outputs", 200, 1, 10000000, "Number of rows in history.csv over the run.");
     s.declare_text("probes", "", "a ';'-separated list of 'NAME : REGION'",
                    "Regions whose mean displacement is recorded in history.csv. Example: tip : x+");
@@ -172,6 +176,31 @@ namespace dsemfem
         {
           throw InputError(parameter, entry, form);
         }
+    }
+
+    std::vector<double> parse_field_times(const ParameterHandler &prm, double end_time)
+    {
+      const std::string parameter = "Output/field times";
+      std::ostringstream allowed;
+      allowed << "comma-separated times t with 0 < t <= Analysis/end time = " << end_time;
+      std::vector<double> times;
+      for (const std::string &entry : SceneText::split_top_level(prm.get({"Output"}, "field times"), ',', true))
+        {
+          double t = 0;
+          try
+            {
+              t = SceneText::to_double(entry);
+            }
+          catch (const std::invalid_argument &)
+            {
+              throw InputError(parameter, entry, allowed.str());
+            }
+          if (!(t > 0) || t > end_time * (1 + 1e-12))
+            throw InputError(parameter, entry, allowed.str());
+          times.push_back(t);
+        }
+      std::sort(times.begin(), times.end());
+      return times;
     }
 
     std::vector<dsem::Constraint> parse_constraints(const ParameterHandler &prm)
@@ -364,6 +393,7 @@ namespace dsemfem
     model.output.write_fields = prm.get_bool(output, "write fields");
     model.output.n_field_outputs = prm.get_integer(output, "field outputs");
     model.output.n_history_outputs = prm.get_integer(output, "history outputs");
+    model.output.field_times = parse_field_times(prm, model.analysis.end_time);
     model.output.probes = parse_named_regions(prm, "probes");
     model.output.reactions = parse_named_regions(prm, "reactions");
     return model;

@@ -14,7 +14,8 @@ namespace dsem
       reactions_.push_back({r.name, system.select(r.region, "Output/reactions")});
 
     std::vector<std::string> columns{"step",       "time",         "kinetic",      "strain",     "external_work",
-                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap"};
+                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap",
+                                     "contacts"};
     for (const auto &p : probes_)
       for (const char *c : {"ux", "uy", "uz"})
         columns.push_back(p.name + "_" + c);
@@ -112,7 +113,8 @@ namespace dsem
                             e.relative_balance_error(),
                             extra.plastic_work,
                             double(extra.broken_bonds),
-                            extra.max_overlap};
+                            extra.max_overlap,
+                            double(extra.n_contacts)};
     for (const auto &p : probes_)
       for (double v : mean_displacement(p, u))
         row.push_back(v);

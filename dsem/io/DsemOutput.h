@@ -39,7 +39,8 @@ namespace dsem
     {
       double plastic_work = 0;
       std::size_t broken_bonds = 0;
-      double max_overlap = 0;
+      double max_overlap = 0;    // largest overlap 2r - d of the current contacts [m]
+      std::size_t n_contacts = 0; // contact pairs in the current configuration
     };
     // reactions: one total per reaction set, in the order of reactions().
     void write_history(std::size_t step, double time, const EnergyBalance &energies, const VectorField &u,

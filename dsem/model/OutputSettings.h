@@ -3,6 +3,8 @@
 
 #include "dsem/model/Region.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -22,5 +24,15 @@ namespace dsem
     std::vector<NamedRegion> probes;     // mean displacement of each region -> history.csv
     std::vector<NamedRegion> reactions;  // total reaction force on each region -> history.csv
     bool write_fields = true;
+    // Extra field snapshots (sorted): each at the first step that reaches it, so the deformed
+    // shape at a chosen instant is in fields.xdmf whatever the step count.
+    std::vector<double> field_times;
+
+    // Whether a step from t_before to t_after reaches one of the field times.
+    bool reaches_field_time(double t_before, double t_after) const
+    {
+      const auto next = std::upper_bound(field_times.begin(), field_times.end(), t_before);
+      return next != field_times.end() && *next <= t_after + 1e-12 * std::abs(t_after);
+    }
   };
 } // namespace dsem

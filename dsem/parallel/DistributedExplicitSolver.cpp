@@ -850,7 +850,8 @@ namespace dsem
                    format("%.6g s (interior L/c_P = %.6g s)", time_step_bound_, interior_step));
 
     std::vector<std::string> columns{"step",       "time",          "kinetic",      "strain",       "external_work",
-                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap"};
+                                     "dissipated", "balance_error", "plastic_work", "broken_bonds", "max_contact_overlap",
+                                     "contacts"};
     for (const NamedSet &p : probes_)
       for (const char *c : {"ux", "uy", "uz"})
         columns.push_back(p.name + "_" + c);
@@ -881,6 +882,7 @@ namespace dsem
                               energies_.relative_balance_error(),
                               0.0,
                               0.0,
+                              0.0,
                               0.0};
       for (const NamedSet &p : probes_)
         for (double v : mean_displacement(p))
@@ -905,12 +907,13 @@ namespace dsem
     const auto start = std::chrono::steady_clock::now();
     for (std::size_t step_number = 1; step_number <= n_steps; ++step_number)
       {
+        const double time_before = time_;
         step();
         max_balance_error = std::max(max_balance_error, energies_.relative_balance_error());
         const bool last = step_number == n_steps;
         if (step_number % history_every == 0 || last)
           history();
-        if (step_number % field_every == 0 || last)
+        if (step_number % field_every == 0 || last || model_.output.reaches_field_time(time_before, time_))
           write_fields();
         if (progress && step_number % 64 == 0)
           progress->update(step_number, time_, balance_text());

@@ -191,7 +191,8 @@ namespace dsem
     };
     folder.message(format("dynamic analysis: %.0f steps of %.6g s to t = %.6g s", double(n_steps), dt, end_time));
     auto extra = [&]() {
-      return DsemOutput::Extra{integrator.plastic_work(), s.n_broken_bonds(), integrator.contact().max_overlap};
+      return DsemOutput::Extra{integrator.plastic_work(), s.n_broken_bonds(), integrator.contact().max_overlap,
+                               integrator.contact().n_contacts};
     };
     ProgressLine progress("dsem", end_time);
     output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(), integrator.internal_force(),
@@ -207,13 +208,15 @@ namespace dsem
       {
         for (std::size_t step = first_step; step <= n_steps; ++step)
           {
+            const double time_before = integrator.time();
             integrator.step();
             max_balance_error = std::max(max_balance_error, integrator.energies().relative_balance_error());
             const bool last = step == n_steps;
             if (step % history_every == 0 || last)
               output.write_history(step, integrator.time(), integrator.energies(), integrator.displacement(),
                                    reactions(), extra());
-            if (step % field_every == 0 || last)
+            if (step % field_every == 0 || last ||
+                model.output.reaches_field_time(time_before, integrator.time()))
               {
                 output.write_fields(integrator.time(), integrator.displacement(), integrator.velocity(),
                                     integrator.internal_force(), integrator.state());
@@ -301,7 +304,7 @@ namespace dsem
         if (s.is_constrained(dof))
           f.component(dof % 3)[dof / 3] = -f_int.component(dof % 3)[dof / 3];
     };
-    auto extra = [&]() { return DsemOutput::Extra{state().plastic_work, s.n_broken_bonds(), 0.0}; };
+    auto extra = [&]() { return DsemOutput::Extra{state().plastic_work, s.n_broken_bonds(), 0.0, 0}; };
     output.write_history(0, 0.0, energies, u_, reactions_at(0.0), extra());
     output.write_fields(0.0, u_, VectorField(s.n_spheres()), VectorField(s.n_spheres()), state());
     folder.message(format("static analysis: %.0f load steps to t = %.6g (", double(n_steps), model.analysis.end_time) +
@@ -398,7 +401,8 @@ namespace dsem
         energies.peak_strain = std::max(energies.peak_strain, energies.strain);
         f_applied_old = f_applied;
         output.write_history(k, t, energies, u_, reactions_at(t), extra());
-        if (k % field_every == 0 || k == n_steps)
+        if (k % field_every == 0 || k == n_steps ||
+            model.output.reaches_field_time(model.analysis.end_time * (k - 1) / n_steps, t))
           {
             VectorField f_int(s.n_spheres());
             internal_force(f_int);

@@ -15,6 +15,7 @@
 // displacements and uses mid-plane line supports instead (docs/validation.md, Buckling).
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
+#include "dsem/model/Crack.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 #include "fem/FemSettings.h"
@@ -34,6 +35,7 @@
 #include <limits>
 #include <vector>
 #include <sstream>
+#include <string>
 
 using fem::FemSettings;
 using fem::LinearBuckling;
@@ -569,6 +571,72 @@ TEST(CrackedPlateBuckling, FemFindsTheLocalFlankModeUnderTension)
               sigma / 1e6, ratio_2);
   EXPECT_NEAR(sigma / 218.046e6, 1.0, 0.01);
   EXPECT_GT(ratio_2, 1.0);
+}
+
+namespace
+{
+  // The whole cracked plate, the crack cut into the box mesh (fem::SlitMesh), both grips clamped
+  // and pulled apart by pull(t) each. Buckling factors and sigma_cr = factor x grip reaction / (W t).
+  std::vector<double> fem_whole_cracked_critical_stresses(double c, unsigned int nx, unsigned int ny,
+                                                          unsigned int n_modes, std::size_t &n_vertices)
+  {
+    dsem::Model m = steel();
+    m.material.young_modulus = 70e9;
+    m.material.poisson_ratio = 0.33;
+    m.material.density = 2700;
+    m.geometry.size = {{0.2, 0.1, 0.001}};
+    std::ostringstream slit;
+    slit.precision(17);
+    slit << "slit(0.1, " << 0.05 - c / 2 << ", 0.1, " << 0.05 + c / 2 << ")";
+    m.geometry.cracks.push_back(dsem::Crack::parse(slit.str()));
+    for (const char *grip : {"x-", "x+"})
+      {
+        fix(m, grip, {{false, true, true}});
+        const double sign = std::string(grip) == "x-" ? -1 : 1;
+        displace(m, grip, 0, [sign](double t) { return sign * 1e-4 * t; });
+      }
+    m.output.reactions.push_back({"grip", dsem::Region::parse("x-")});
+    FemSettings s;
+    s.subdivisions = {{nx, ny, 1}};
+    SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
+    problem.setup();
+    n_vertices = problem.triangulation().n_vertices();
+    FemSettings::Buckling settings;
+    settings.n_modes = n_modes;
+    LinearBuckling buckling(problem, settings);
+    buckling.compute_prestress();
+    const double reaction = problem.reaction_force(problem.reaction_regions()[0])[0];
+    buckling.solve();
+    std::vector<double> sigma;
+    for (const auto &mode : buckling.modes())
+      sigma.push_back(mode.factor * std::abs(reaction) / (0.1 * 0.001));
+    return sigma;
+  }
+} // namespace
+
+TEST(CrackedPlateBuckling, WholePlateOnASlitBoxMeshHasTheQuarterModeFirstAndModesTheQuarterCannotHold)
+{
+  // The whole plate on 40 x 20 x 1 cells is the mirror image of the quarter on 20 x 10 x 1: its
+  // doubly symmetric mode must give the quarter's load to solver accuracy (the slit is cut right,
+  // the crack faces are free, the tips shared). Below the quarter's second mode it has modes of
+  // other symmetries, which the quarter cannot represent; the lowest is still the symmetric one
+  // (measured on 80 x 40 x 1: 961.7, 1357.6, 1806.6 MPa for c = 20 mm; the quarter's second
+  // mode is at 3.38 x the first).
+  for (const double c : {0.02, 0.04})
+    {
+      double quarter_ratio_2 = 0;
+      const double quarter = fem_cracked_critical_stress(c, 20, 10, quarter_ratio_2);
+      std::size_t n_vertices = 0;
+      const std::vector<double> whole = fem_whole_cracked_critical_stresses(c, 40, 20, 3, n_vertices);
+      std::printf("cracked plate c = %.0f mm: quarter 20x10x1 %.3f MPa (lambda_2/lambda_1 %.3f); whole 40x20x1 "
+                  "%.3f, %.3f, %.3f MPa\n",
+                  c * 1e3, quarter / 1e6, quarter_ratio_2, whole[0] / 1e6, whole[1] / 1e6, whole[2] / 1e6);
+      // The slit doubles the crack's interior vertex lines (c / 5 mm - 1 of them, 2 vertices each).
+      EXPECT_EQ(n_vertices, 41u * 21u * 2u + (std::size_t(std::lround(c / 0.005)) - 1) * 2u) << c;
+      ASSERT_EQ(whole.size(), 3u);
+      EXPECT_NEAR(whole[0] / quarter, 1.0, 1e-6) << c;
+      EXPECT_LT(whole[1] / whole[0], quarter_ratio_2) << c;
+    }
 }
 
 // Long (about 5-12 min per case on one core, 183k DoFs): run with --gtest_also_run_disabled_tests.

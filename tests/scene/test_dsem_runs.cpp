@@ -198,3 +198,34 @@ TEST(DsemRuns, CheckStabilityGivesVerdictsAndRunRefusesUnstableModels)
   EXPECT_NE(forced.output.find("not positive definite"), std::string::npos) << forced.output;
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
+
+TEST(DsemRuns, FieldTimesAddSnapshotsAtTheFirstStepReachingThemAndOutOfRangeOnesAreRefused)
+{
+  // 10 load steps, one evenly spaced snapshot (the last), and two chosen times: 0.35 is reached at
+  // step 4 (t = 0.4), 0.7 at step 7. With the initial state: 4 snapshots.
+  const fs::path out = fresh("field_times");
+  const std::string base = "run " + scene_path("block_tension.prm") +
+                           " --set 'Analysis/load steps = 10' --set 'Output/field outputs = 1' --quiet --out " +
+                           out.string();
+  const auto r = run_dsemfem(base + " --set 'Output/field times = 0.7, 0.35'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream xdmf(out / "fields.xdmf");
+  const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
+  std::vector<double> times;
+  const std::regex time_value("<Time Value=\"([^\"]+)\"");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), time_value); it != std::sregex_iterator(); ++it)
+    times.push_back(std::stod((*it)[1]));
+  ASSERT_EQ(times.size(), 4u) << text;
+  EXPECT_DOUBLE_EQ(times[0], 0.0);
+  EXPECT_NEAR(times[1], 0.4, 1e-12);
+  EXPECT_NEAR(times[2], 0.7, 1e-12);
+  EXPECT_NEAR(times[3], 1.0, 1e-12);
+  for (const char *bad : {"0.5, 1.5", "0", "-0.1", "soon"})
+    {
+      fs::remove_all(out);
+      const auto b = run_dsemfem(base + " --set 'Output/field times = " + bad + "'");
+      EXPECT_EQ(b.exit_code, 2) << bad << "\n" << b.output;
+      EXPECT_NE(b.output.find("Output/field times"), std::string::npos) << b.output;
+      EXPECT_FALSE(fs::exists(out)) << bad;
+    }
+}

@@ -166,7 +166,7 @@ namespace
     const auto h1 = read_history(one / "history.csv", &columns), h2 = read_history(many / "history.csv");
     const std::size_t balance = std::find(columns.begin(), columns.end(), "balance_error") - columns.begin();
     ASSERT_LT(balance, columns.size());
-    ASSERT_EQ(columns.size(), 25u); // probes and reactions are there
+    ASSERT_EQ(columns.size(), 26u); // 11 run columns, probes and reactions
     const double history = history_difference(h1, h2, balance);
     // The last field snapshot (the end state).
     std::string last;
