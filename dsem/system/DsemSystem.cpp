@@ -274,6 +274,16 @@ namespace dsem
     return c;
   }
 
+  double DsemSystem::lattice_energy(const VectorField &u, const LatticeState &state) const
+  {
+    VectorField f(n_spheres());
+    if (!force_->has_features())
+      return force_->compute(u, f);
+    // The j2 bond terms only read the plastic strains of `trial`; no fracture candidates asked.
+    InternalForce::Context c = context(state, const_cast<LatticeState &>(state), nullptr);
+    return force_->compute(u, f, c);
+  }
+
   DsemSystem::ForceResult DsemSystem::internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed,
                                                       LatticeState &trial,
                                                       std::vector<std::pair<std::size_t, int>> *candidates) const

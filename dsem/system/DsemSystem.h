@@ -80,6 +80,12 @@ namespace dsem
     };
     ForceResult internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed, LatticeState &trial,
                                 std::vector<std::pair<std::size_t, int>> *candidates = nullptr) const;
+    // Elastic energy of bonds and cells at u with the plastic strains of `state` (no contact).
+    // j2: the energy before and after a return mapping at the same u differ by exactly what
+    // the lattice dissipated; the continuum sigma : de_p of the sphere stresses is only close
+    // to it where the lattice stress is the continuum's (not at free faces with the uniform rule,
+    // nor in bending hinges).
+    double lattice_energy(const VectorField &u, const LatticeState &state) const;
     // The state before any loading (zero plastic strain).
     LatticeState initial_state() const;
     bool has_plasticity() const { return model_.material.plasticity != PlasticityModel::none; }

@@ -3,6 +3,7 @@
 // residual strain, plastic incompressibility), and the spring model's initial slope and yield
 // point against its calibration.
 #include "DsemTestSupport.h"
+#include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/plasticity/J2ReturnMapping.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
@@ -240,4 +241,51 @@ TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
         EXPECT_NEAR(strain[6 * s], expected, 1e-6 * kappa * L) << "sphere (" << i << ", 4, " << k << ")";
         EXPECT_NEAR(strain[6 * s + 4], 0.0, 1e-6 * kappa * L); // e_xz: u_x,z + u_z,x = 0
       }
+}
+
+TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
+{
+  // A j2 cantilever (40 x 4 x 3 spheres, L = 1 mm) whose tip is driven sideways until a plastic
+  // hinge forms at the root, explicit and undamped. The dissipation booked is the elastic
+  // energy the lattice releases when the plastic strains are return-mapped at fixed u, so
+  // work of loads and supports = kinetic + elastic + dissipated holds to the time-integration
+  // error. The continuum sigma : de_p of the sphere stresses differs from it where the lattice
+  // stress is not the continuum's: with the uniform rule at the free faces it left 20% of the
+  // work unaccounted in the dynamic buckling strip (docs/validation.md).
+  for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::calibrated})
+    {
+      const double L = 1e-3;
+      Model m = dsem_test::box_model({{40, 4, 3}}, L, 200e9, 0.3);
+      m.material.plasticity = PlasticityModel::j2;
+      m.material.yield_stress = 250e6;
+      m.material.hardening_modulus = 2e9;
+      m.analysis.type = Analysis::Type::dynamic;
+      Constraint root;
+      root.region = Region::parse("x-");
+      root.type = Constraint::Type::fixed;
+      root.components = {{true, true, true}};
+      m.constraints.push_back(root);
+      Constraint tip;
+      tip.region = Region::parse("x+");
+      tip.type = Constraint::Type::displacement;
+      tip.components = {{false, false, true}};
+      tip.value[2].function = [](double t) { return -2.0 * t; }; // 2 m/s
+      m.constraints.push_back(tip);
+      DsemSettings settings = dsem_test::settings(StiffnessModel::objective, rule, L);
+      DsemSystem system(m, settings);
+      ExplicitIntegrator integrator(system, 0.9 * system.time_step_bound(), Damping::none);
+      integrator.initialize(0.0);
+      double worst = 0;
+      while (integrator.time() < 1e-3) // 2 mm of tip travel: well past first yield at the root
+        {
+          integrator.step();
+          worst = std::max(worst, std::abs(integrator.energies().relative_balance_error()));
+        }
+      const EnergyBalance &e = integrator.energies();
+      std::printf("j2 cantilever, %s rule: plastic work %.4g J of %.4g J put in, worst balance error %.2e\n",
+                  rule == BoundaryRule::uniform ? "uniform" : "calibrated", integrator.plastic_work(), e.external_work,
+                  worst);
+      EXPECT_GT(integrator.plastic_work(), 0.2 * e.external_work);
+      EXPECT_LT(worst, 5e-3);
+    }
 }

@@ -639,34 +639,48 @@ TEST(CrackedPlateBuckling, WholePlateOnASlitBoxMeshHasTheQuarterModeFirstAndMode
     }
 }
 
-// Long (about 5-12 min per case on one core, 183k DoFs): run with --gtest_also_run_disabled_tests.
-TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetAgainstFem)
+namespace
 {
-  struct Case
+  // The DSEM onset of the quarter model (3 layers, L = 0.5 mm, 183k DoFs): the loss of positive
+  // definiteness of the tangent, marching from 0.9 x t_guess in steps of 0.05 x t_guess and 7
+  // bisections. fem: sigma_cr of the FEM quarter model on 80 x 40 x 1 cells [Pa].
+  double cracked_onset_over_fem(double crack, dsem::BoundaryRule rule, const char *name, double fem, double t_guess)
   {
-    double crack;
-    dsem::BoundaryRule rule;
-    const char *name;
-    double fem;     // sigma_cr of the FEM quarter model on 80 x 40 x 1 cells [Pa]
-    double t_guess; // grip pull near the onset [m]
-  };
-  // FEM: lambda x 1e-4 m of pull; the uniform rule is expected ~2x stiffer in bending.
-  // Measured: c = 20 mm calibrated 1031.5 MPa = 1.087 x FEM (938 s); c = 40 mm uniform
-  // 506.5 MPa = 2.32 x FEM (364 s); c = 40 mm calibrated 224.47 MPa = 1.0295 x FEM (with first
-  // 0.5, step 0.1, 10 bisections: t = 3.598e-4, 711 s).
-  const std::vector<Case> cases{{0.02, dsem::BoundaryRule::calibrated, "calibrated", 949.232e6, 1.55e-3},
-                                {0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4},
-                                {0.04, dsem::BoundaryRule::calibrated, "calibrated", 218.046e6, 3.6e-4}};
-  for (const Case &c : cases)
-    {
-      const dsem::Model m = cracked_quarter(c.crack, [](double t) { return t; });
-      const auto start = std::chrono::steady_clock::now();
-      const TangentOnset r = dsem_tangent_onset(m, c.rule, c.t_guess, "x-", 0.9, 0.05, 7);
-      const double sigma = r.load / (0.05 * 0.001);
-      std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %u solves, "
-                  "%.0f s)\n",
-                  c.crack * 1e3, c.name, sigma / 1e6, sigma / c.fem, r.time, r.bracket, r.n_solves,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      std::fflush(stdout);
-    }
+    const dsem::Model m = cracked_quarter(crack, [](double t) { return t; });
+    const auto start = std::chrono::steady_clock::now();
+    const TangentOnset r = dsem_tangent_onset(m, rule, t_guess, "x-", 0.9, 0.05, 7);
+    const double sigma = r.load / (0.05 * 0.001);
+    std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %u solves, "
+                "%.0f s)\n",
+                crack * 1e3, name, sigma / 1e6, sigma / fem, r.time, r.bracket, r.n_solves,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::fflush(stdout);
+    EXPECT_GT(r.load, 0.0) << "no onset found";
+    return sigma / fem;
+  }
+} // namespace
+
+// Long (about 5-16 min each on one core): run with --gtest_also_run_disabled_tests. Measured
+// (docs/validation.md): c = 20 mm calibrated 1031.5 MPa = 1.087 x FEM (938 s); c = 40 mm
+// calibrated 224.47 MPa = 1.0295 x FEM (711 s), uniform 506.5 MPa = 2.32 x FEM (364 s). The
+// calibrated rule is held to the acceptance's 5% (c = 20 mm misses it); the uniform rule, too
+// stiff in bending at 3 layers, to over-predicting by more than half (the strip: 2.26 x).
+TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedShortCrack)
+{
+  EXPECT_NEAR(cracked_onset_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated", 949.232e6, 1.55e-3), 1.0, 0.05);
+}
+
+TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedLongCrack)
+{
+  EXPECT_NEAR(cracked_onset_over_fem(0.04, dsem::BoundaryRule::calibrated, "calibrated", 218.046e6, 3.6e-4), 1.0, 0.05);
+}
+
+TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformShortCrack)
+{
+  EXPECT_GT(cracked_onset_over_fem(0.02, dsem::BoundaryRule::uniform, "uniform", 949.232e6, 3.4e-3), 1.5);
+}
+
+TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformLongCrack)
+{
+  EXPECT_GT(cracked_onset_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4), 1.5);
 }
