@@ -27,6 +27,9 @@ add_library(dsemfem_app
   report/PlateBendingBenchmark.cpp
   report/PlateBendingReport.cpp
   report/PlateComparison.cpp
+  study/CrackedPlateSolver.cpp
+  study/CrackRefinementParameters.cpp
+  study/CrackRefinementStudy.cpp
   commands/BenchCommand.cpp
   commands/CheckCommand.cpp
   commands/CommandGuard.cpp
@@ -36,6 +39,7 @@ add_library(dsemfem_app
   commands/ReportCommand.cpp
   commands/RunCommand.cpp
   commands/SceneRunner.cpp
+  commands/StudyCommand.cpp
 )
 target_include_directories(dsemfem_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dsemfem_app PUBLIC DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,7 +5,7 @@
 //   dsemfem run SCENE.prm [--out DIR] [--force] [--set "Material/Young modulus = 70e9"]
 //   dsemfem run --print-parameters            every scene parameter, default, range, meaning
 //   dsemfem report plate-bending [--out DIR]  FEM-vs-DSEM accuracy report (main validation)
-//   dsemfem study crack-refinement            crack-zone refinement study
+//   dsemfem study crack-refinement [--out DIR] [--set P=V]  crack-zone refinement study (hybrid)
 //   dsemfem check stability SCENE             time-step and model stability verdict
 //   dsemfem bench [...]                       performance benchmarks (figures + JSON)
 //
@@ -19,6 +19,7 @@
 #include "apps/commands/CommandGuard.h"
 #include "apps/commands/ReportCommand.h"
 #include "apps/commands/RunCommand.h"
+#include "apps/commands/StudyCommand.h"
 #include "dsem/base/ExitCode.h"
 #include "dsem/base/InputError.h"
 
@@ -38,7 +39,7 @@ namespace
               << "  run SCENE [--out DIR] [--force] [--set P=V]   run a scene into a run folder\n"
               << "  run --print-parameters [--format F]          list every scene parameter\n"
               << "  report plate-bending [--layers ...] [--out DIR]  FEM-vs-DSEM accuracy report\n"
-              << "  study crack-refinement [--out DIR]           crack-zone refinement study\n"
+              << "  study crack-refinement [--out DIR] [--set P=V]  hybrid crack-zone refinement study\n"
               << "  check stability SCENE                        stability verdict for a scene\n"
               << "  bench [NAME ...]                             performance benchmarks\n"
               << "  help                                         this text\n\n"
@@ -69,7 +70,7 @@ int main(int argc, char **argv)
     if (command == "report")
       return dsemfem::ReportCommand::main(rest);
     if (command == "study")
-      throw dsem::InputError("COMMAND", command, "run (the '" + command + "' command is not in this version yet)");
+      return dsemfem::StudyCommand::main(rest);
     throw dsem::InputError("COMMAND", command, "run, report, study, check, bench or help");
   });
 }

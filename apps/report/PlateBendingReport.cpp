@@ -5,7 +5,9 @@
 #include "apps/report/FemPlateSolver.h"
 #include "apps/report/HybridPlateSolver.h"
 #include "apps/report/PlateBendingBenchmark.h"
+#include "apps/report/CsvText.h"
 #include "apps/report/PlateComparison.h"
+#include "apps/report/ReportOutput.h"
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
@@ -50,37 +52,6 @@ namespace dsemfem
       scene->read(file, overrides);
       return scene;
     }
-
-    // CSV text with a header; numbers at full precision, strings as they are (no commas in them).
-    class CsvText
-    {
-    public:
-      explicit CsvText(const std::vector<std::string> &columns)
-      {
-        out_.precision(17);
-        row(columns);
-      }
-      template <class... T>
-      void add(const T &...values)
-      {
-        bool first = true;
-        ((out_ << (first ? "" : ",") << values, first = false), ...);
-        out_ << "\n";
-      }
-      std::string str() const { return out_.str(); }
-
-    private:
-      void row(const std::vector<std::string> &columns)
-      {
-        for (std::size_t i = 0; i < columns.size(); ++i)
-          out_ << (i ? "," : "") << columns[i];
-        out_ << "\n";
-      }
-      std::ostringstream out_;
-    };
-
-    // NaN (not defined, left out) as JSON null.
-    nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
     // One solved configuration: an FEM mesh or a DSEM variant at some layer count.
     struct RunRecord
@@ -132,32 +103,32 @@ namespace dsemfem
       if (!r.completed)
         j["failure"] = r.failure;
       // The run's figures: maxima over the comparison loads it reached.
-      j["err_ux"] = number(worst_component(r.comparisons, 0));
-      j["err_uy"] = number(worst_component(r.comparisons, 1));
-      j["err_uz"] = number(worst_component(r.comparisons, 2));
-      j["err_force"] = number(worst(r.comparisons, &PlateComparison::force));
-      j["err_reaction"] = number(worst(r.comparisons, &PlateComparison::reaction));
+      j["err_ux"] = json_number(worst_component(r.comparisons, 0));
+      j["err_uy"] = json_number(worst_component(r.comparisons, 1));
+      j["err_uz"] = json_number(worst_component(r.comparisons, 2));
+      j["err_force"] = json_number(worst(r.comparisons, &PlateComparison::force));
+      j["err_reaction"] = json_number(worst(r.comparisons, &PlateComparison::reaction));
       double overlap = PlateComparison::nan; // the worst (smallest) defined overlap
       for (const auto &c : r.comparisons)
         if (!std::isnan(c.plastic_overlap))
           overlap = std::isnan(overlap) ? c.plastic_overlap : std::min(overlap, c.plastic_overlap);
-      j["plastic_overlap"] = number(overlap);
+      j["plastic_overlap"] = json_number(overlap);
       nlohmann::json loads = nlohmann::json::array();
       for (std::size_t i = 0; i < r.comparisons.size(); ++i)
         {
           const auto &c = r.comparisons[i];
           const auto &m = r.measurements[i];
           loads.push_back({{"load_mpa", m.pressure / 1e6},
-                           {"err_ux", number(c.displacement[0])},
-                           {"err_uy", number(c.displacement[1])},
-                           {"err_uz", number(c.displacement[2])},
-                           {"err_line_I", {number(c.line_displacement[0][0]), number(c.line_displacement[0][1]),
-                                           number(c.line_displacement[0][2])}},
-                           {"err_line_II", {number(c.line_displacement[1][0]), number(c.line_displacement[1][1]),
-                                            number(c.line_displacement[1][2])}},
-                           {"err_force", number(c.force)},
-                           {"err_reaction", number(c.reaction)},
-                           {"plastic_overlap", number(c.plastic_overlap)},
+                           {"err_ux", json_number(c.displacement[0])},
+                           {"err_uy", json_number(c.displacement[1])},
+                           {"err_uz", json_number(c.displacement[2])},
+                           {"err_line_I", {json_number(c.line_displacement[0][0]), json_number(c.line_displacement[0][1]),
+                                           json_number(c.line_displacement[0][2])}},
+                           {"err_line_II", {json_number(c.line_displacement[1][0]), json_number(c.line_displacement[1][1]),
+                                            json_number(c.line_displacement[1][2])}},
+                           {"err_force", json_number(c.force)},
+                           {"err_reaction", json_number(c.reaction)},
+                           {"plastic_overlap", json_number(c.plastic_overlap)},
                            {"plastic_area_m2", c.plastic_area_dsem},
                            {"reference_plastic_area_m2", c.plastic_area_fem},
                            {"section_shear_n", m.section_shear},
@@ -363,11 +334,11 @@ namespace dsemfem
                                         r.measurements[k]);
                 largest = std::max({largest, c.max_displacement_error(), c.force});
                 loads.push_back({{"load_mpa", r.measurements[k].pressure / 1e6},
-                                 {"change_ux", number(c.displacement[0])},
-                                 {"change_uy", number(c.displacement[1])},
-                                 {"change_uz", number(c.displacement[2])},
-                                 {"change_force", number(c.force)},
-                                 {"plastic_overlap", number(c.plastic_overlap)}});
+                                 {"change_ux", json_number(c.displacement[0])},
+                                 {"change_uy", json_number(c.displacement[1])},
+                                 {"change_uz", json_number(c.displacement[2])},
+                                 {"change_force", json_number(c.force)},
+                                 {"plastic_overlap", json_number(c.plastic_overlap)}});
               }
             row["loads"] = loads;
             row["largest_change"] = largest;
@@ -592,12 +563,7 @@ namespace dsemfem
 
     if (options_.plots)
       {
-        const std::string command = "/usr/bin/python3 '" + std::string(DSEMFEM_SOURCE_DIR) +
-                                    "/scripts/plot_plate_bending.py' '" + folder.directory().string() + "'";
-        folder.message("plots and report.md: " + command);
-        if (std::system(command.c_str()) != 0)
-          throw dsem::RunFailure("the plotting script failed (" + command +
-                                 "); the numbers are in report.json and the CSV files");
+        run_plot_script(folder, "plot_plate_bending.py", "report.json and the CSV files");
       }
     nlohmann::json summary{{"report", "report.md"}, {"data", "report.json"}, {"elapsed_s", elapsed},
                            {"fem_reference", reference_run.mesh}, {"fem_converged", converged},

@@ -3,6 +3,7 @@
 // stay broken), blocks pushed together and an elastic impact with penalty contact.
 #include "DsemTestSupport.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
+#include "dsem/model/CentreCrackLefm.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
@@ -32,8 +33,7 @@ namespace
 
   // Centre crack 2a in a plate 2b x H (H = 2 W), plane stress, uniform tension sigma on y+-.
   // Returns the opening at the crack centre over the LEFM value with Tada's finite-width factor
-  // (Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook, centre-cracked strip):
-  //   COD = 4 sigma a / E V(a/b), V = -0.071 - 0.535 r + 0.169 r^2 + 0.020 r^3 - 1.071 ln(1 - r) / r.
+  // (dsem/model/CentreCrackLefm.h).
   double cod_ratio(int a_cells)
   {
     const double L = 1e-3, E = 70e9, sigma = 10e6, ratio = 0.25;
@@ -63,9 +63,7 @@ namespace
     double cod = 0;
     for (int k = 0; k < 2; ++k)
       cod += 0.5 * (u.y[system.lattice().index(b_cells, j0 + 1, k)] - u.y[system.lattice().index(b_cells, j0, k)]);
-    const double r = a / b;
-    const double V = -0.071 - 0.535 * r + 0.169 * r * r + 0.020 * r * r * r - 1.071 * std::log(1 - r) / r;
-    return cod / (4 * sigma * a / E * V);
+    return cod / CentreCrackLefm::opening(sigma, a, b, E);
   }
 } // namespace
 
