@@ -96,6 +96,15 @@ target_compile_definitions(test_report PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dse
 add_dependencies(test_report dsemfem)
 gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 
+# The crack-refinement study at a reduced size, through the dsemfem binary (its plots need
+# python3-matplotlib, as the report's).
+add_executable(test_study study/test_crack_refinement_study.cpp)
+target_link_libraries(test_study PRIVATE dsem_base GTest::gtest_main)
+target_compile_definitions(test_study PRIVATE DSEMFEM_BINARY="$<TARGET_FILE:dsemfem>"
+                                              DSEMFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_study dsemfem)
+gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+
 # The hybrid coupling (coupling/): weights, input checks, static patch test and plate; the patch
 # test also on two MPI ranks (FE distributed, lattice on rank 0).
 add_executable(test_coupling fem/fem_test_main.cpp coupling/test_coupling_static.cpp coupling/test_coupling_plate.cpp

@@ -227,13 +227,16 @@ namespace dsemfem
     whole_cells(half_length, r, "Reference/cell size", r, ref_allowed);
     whole_cells(half_width, r, "Reference/cell size", r, ref_allowed);
     whole_cells(half_crack, r, "Reference/cell size", r, ref_allowed);
-    // The finest reference mesh must stay solvable by the direct solver on a workstation.
+    // The finest reference mesh must stay within reach of the direct solver on a workstation:
+    // 20 000 Q2 cells of the one-cell-thick quarter are about 0.7 M DoFs (the default's finest,
+    // 12 800 cells, takes 45 s and 2 GB on one core).
+    const double max_cells = 2e4;
     const double finest = r / double(1u << p.reference_refinements);
     const double n_cells = (half_length / finest) * (half_width / finest);
-    if (n_cells > 1.3e5)
+    if (n_cells > max_cells)
       throw InputError("Reference/refinements", std::to_string(p.reference_refinements),
-                       "at most " + std::to_string(p.reference_refinements - 1) + " with Reference/cell size = " + text(r) +
-                         " (the finest mesh would have " + text(n_cells) + " cells; limit 130000)");
+                       "fewer with Reference/cell size = " + text(r) + " (the finest mesh would have " +
+                         text(n_cells) + " cells; at most 20000)");
     return p;
   }
 } // namespace dsemfem
