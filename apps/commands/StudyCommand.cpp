@@ -9,10 +9,14 @@
 //   dsemfem study crack-refinement --print-parameters [--set ...]   every parameter, its range, meaning
 //   dsemfem study crack-refinement --help
 //
-// Sample run (2-core machine, default parameters; docs/validation.md has the table):
+// Sample run (2-core machine, default parameters, 71 s; docs/validation.md has the table):
 //   $ build/bin/dsemfem study crack-refinement --out runs/crack_refinement
-//   [1/6] FEM Q2, cells of 5 mm: 7803 FE DoFs ...
-//   ...
+//   [1/13] FEM Q2, cells of 5 mm: 7749 FE DoFs, 7749 unknowns; COD = 58.26378 um; ...
+//   reference COD = 59.10521 um (Richardson extrapolation of the two finest meshes ..., order 0.8399; ...)
+//   [7/13] hybrid calibrated, 9 layers (L = 0.125 mm): 56889 spheres, 46359 FE DoFs, 141189 unknowns;
+//          COD = 58.89048 um; 7.92 s set-up + 0.2485 s solve
+//     error against the reference: -0.3633 %
+//   hybrid calibrated: errors decrease with refinement; rates against the reference 1.025, 0.9938; ...
 //   report: runs/crack_refinement/report.md
 #include "apps/commands/StudyCommand.h"
 
