@@ -13,6 +13,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <utility>
 
 namespace dsemfem
 {
@@ -69,8 +70,8 @@ namespace dsemfem
     }
   } // namespace
 
-  SceneReader::SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema)
-    : prm_(prm), schema_(schema)
+  SceneReader::SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema, std::string listing_command)
+    : prm_(prm), schema_(schema), listing_command_(std::move(listing_command))
   {}
 
   void SceneReader::read_file(const std::string &file_name)
@@ -99,7 +100,7 @@ namespace dsemfem
     std::string allowed = "a declared parameter " + where + ": " + (names.empty() ? std::string("(none)") : join(names, ", "));
     if (!subsections.empty())
       allowed += "; subsections: " + join(subsections, ", ");
-    allowed += " (see dsemfem run --print-parameters)";
+    allowed += " (see " + listing_command_ + ")";
     const std::string full = path.empty() ? name : join(path, "/") + "/" + name;
     throw InputError(full, value, allowed, source);
   }
@@ -124,7 +125,7 @@ namespace dsemfem
         const std::string name = m[4];
         const std::string full = path.empty() ? name : join(path, "/") + "/" + name;
         const SceneSchema::Entry *entry = schema_.find(full);
-        throw InputError(full, m[3], entry ? entry->allowed : std::string("see dsemfem run --print-parameters"),
+        throw InputError(full, m[3], entry ? entry->allowed : "see " + listing_command_,
                          source_of(file, line));
       }
     catch (const dealii::ParameterHandler::ExcCannotParseLine &e)

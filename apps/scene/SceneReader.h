@@ -15,7 +15,11 @@ namespace dsemfem
   class SceneReader
   {
   public:
-    SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema);
+    // listing_command: the command that lists the declared parameters, named in "unknown
+    // parameter" errors (the scenes' by default; other parameter sets built on SceneSchema, such
+    // as the crack-refinement study's, name their own).
+    SceneReader(dealii::ParameterHandler &prm, const SceneSchema &schema,
+                std::string listing_command = "dsemfem run --print-parameters");
 
     void read_file(const std::string &file_name);
     // "Material/Young modulus = 70e9" (spaces around '=' optional).
@@ -32,5 +36,6 @@ namespace dsemfem
 
     dealii::ParameterHandler &prm_;
     const SceneSchema &schema_;
+    std::string listing_command_;
   };
 } // namespace dsemfem

@@ -106,7 +106,7 @@ namespace dsemfem
     void read_into(dealii::ParameterHandler &prm, SceneSchema &schema, const std::vector<std::string> &overrides)
     {
       declare(schema);
-      SceneReader reader(prm, schema);
+      SceneReader reader(prm, schema, "dsemfem study crack-refinement --print-parameters");
       for (const std::string &o : overrides)
         reader.apply_override(o);
       schema.check_ranges(prm);

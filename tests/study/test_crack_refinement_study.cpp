@@ -103,7 +103,7 @@ TEST(CrackRefinementStudy, BadParametersExitWithCode2AndWriteNothing)
     {"--set 'Reference/cell size = 0.003'", "Reference/cell size"},
     {"--set 'Reference/refinements = 9'", "Reference/refinements"},
     {"--set 'Reference/refinements = 4'", "Reference/refinements"}, // 51 200 cells: too many
-    {"--set 'Plate/no such thing = 1'", "no such thing"},
+    {"--set 'Plate/no such thing = 1'", "study crack-refinement --print-parameters"},
   };
   for (const auto &[arguments, parameter] : cases)
     {
