@@ -1,11 +1,11 @@
 #include "apps/report/PlateBendingReport.h"
 #include "dsem/base/NumberText.h"
 
+#include "apps/report/CsvText.h"
 #include "apps/report/DsemPlateSolver.h"
 #include "apps/report/FemPlateSolver.h"
 #include "apps/report/HybridPlateSolver.h"
 #include "apps/report/PlateBendingBenchmark.h"
-#include "apps/report/CsvText.h"
 #include "apps/report/PlateComparison.h"
 #include "apps/report/ReportOutput.h"
 #include "apps/scene/DsemSection.h"
@@ -19,7 +19,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <sstream>
