@@ -2,6 +2,7 @@
 
 #include "apps/commands/SceneRunner.h"
 #include "apps/report/LoadPeaks.h"
+#include "apps/report/ReportOutput.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -22,15 +22,6 @@ namespace dsemfem
   namespace
   {
     const std::vector<std::string> known_rules{"uniform", "cell", "seed", "calibrated"};
-
-    std::unique_ptr<Scene> read_scene(const std::string &file, std::vector<std::string> overrides,
-                                      const std::vector<std::string> &extra)
-    {
-      overrides.insert(overrides.end(), extra.begin(), extra.end());
-      auto scene = std::make_unique<Scene>();
-      scene->read(file, overrides);
-      return scene;
-    }
 
     bool has_name(const std::vector<dsem::NamedRegion> &regions, const std::string &name)
     {
@@ -316,14 +307,7 @@ namespace dsemfem
     dsem::AtomicFile::write(folder.path("report.json"), report.dump(2) + "\n");
 
     if (options_.plots)
-      {
-        const std::string command = "/usr/bin/python3 '" + std::string(DSEMFEM_SOURCE_DIR) +
-                                    "/scripts/plot_dynamic_buckling.py' '" + folder.directory().string() + "'";
-        folder.message("plots and report.md: " + command);
-        if (std::system(command.c_str()) != 0)
-          throw dsem::RunFailure("the plotting script failed (" + command +
-                                 "); the numbers are in report.json and peaks.csv");
-      }
+      run_plot_script(folder, "plot_dynamic_buckling.py", "report.json and peaks.csv");
     return {{"report", "report.md"},
             {"data", "report.json"},
             {"elapsed_s", report_start.seconds()},

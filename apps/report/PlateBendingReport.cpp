@@ -43,15 +43,6 @@ namespace dsemfem
       return std::to_string(m[0]) + "x" + std::to_string(m[1]) + "x" + std::to_string(m[2]);
     }
 
-    std::unique_ptr<Scene> read_scene(const std::string &file, std::vector<std::string> overrides,
-                                      const std::vector<std::string> &extra)
-    {
-      overrides.insert(overrides.end(), extra.begin(), extra.end());
-      auto scene = std::make_unique<Scene>();
-      scene->read(file, overrides);
-      return scene;
-    }
-
     // One solved configuration: an FEM mesh or a DSEM variant at some layer count.
     struct RunRecord
     {

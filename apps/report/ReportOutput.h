@@ -1,8 +1,10 @@
-// Pieces every report and study writes its folder with: numbers for JSON (NaN, "not defined", as
-// null) and the plotting script run on the finished data (matplotlib through /usr/bin/python3,
+// Pieces every report and study writes its folder with: the scene of each run (the report's
+// overrides, then the run's), numbers for JSON (NaN, "not defined", as null) and the plotting
+// script run on the finished data (matplotlib through /usr/bin/python3,
 // the Debian interpreter that has it).
 #pragma once
 
+#include "apps/scene/Scene.h"
 #include "dsem/base/RunFailure.h"
 #include "dsem/io/RunFolder.h"
 
@@ -10,10 +12,21 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <string>
 
 namespace dsemfem
 {
+  // The scene file read with the report's overrides, then the run's own (later ones win).
+  inline std::unique_ptr<Scene> read_scene(const std::string &file, std::vector<std::string> overrides,
+                                           const std::vector<std::string> &extra)
+  {
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    auto scene = std::make_unique<Scene>();
+    scene->read(file, overrides);
+    return scene;
+  }
+
   inline nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
   // Runs scripts/SCRIPT on the folder (the script writes the PNG plots and report.md there).
