@@ -263,19 +263,10 @@ namespace dsemfem
     auto base = read_scene(options_.scene_file, options_.overrides, {});
     const PlateBendingBenchmark benchmark(base->model(), options_.loads);
     dsem::RunFolder folder(options_.out, options_.force);
-    nlohmann::json summary;
-    try
-      {
-        base->write_resolved(folder.path("scene.prm"));
-        summary = produce(folder, benchmark);
-      }
-    catch (const std::exception &e)
-      {
-        folder.record_failure(e.what());
-        throw;
-      }
-    folder.write_summary(summary);
-    return summary;
+    return complete_folder(folder, [&]() {
+      base->write_resolved(folder.path("scene.prm"));
+      return produce(folder, benchmark);
+    });
   }
 
   nlohmann::json PlateBendingReport::produce(dsem::RunFolder &folder, const PlateBendingBenchmark &benchmark) const

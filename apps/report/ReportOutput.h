@@ -29,6 +29,26 @@ namespace dsemfem
 
   inline nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+  // Fills a report folder: produce() writes the data and returns the summary, which is then written
+  // last (summary.json marks the folder complete); when produce() throws, the folder records the
+  // failure and stays without a summary.
+  template <class Produce>
+  nlohmann::json complete_folder(dsem::RunFolder &folder, Produce &&produce)
+  {
+    nlohmann::json summary;
+    try
+      {
+        summary = produce();
+      }
+    catch (const std::exception &e)
+      {
+        folder.record_failure(e.what());
+        throw;
+      }
+    folder.write_summary(summary);
+    return summary;
+  }
+
   // Runs scripts/SCRIPT on the folder (the script writes the PNG plots and report.md there).
   // Throws dsem::RunFailure when it fails; the numbers are already on disk then.
   inline void run_plot_script(dsem::RunFolder &folder, const std::string &script, const std::string &data_files)

@@ -112,21 +112,12 @@ namespace dsemfem
   nlohmann::json CrackRefinementStudy::run()
   {
     dsem::RunFolder folder(options_.out, options_.force);
-    nlohmann::json summary;
-    try
-      {
-        std::ostringstream listing;
-        CrackRefinementParameters::print(listing, options_.overrides);
-        dsem::AtomicFile::write(folder.path("parameters.prm"), listing.str());
-        summary = produce(folder);
-      }
-    catch (const std::exception &e)
-      {
-        folder.record_failure(e.what());
-        throw;
-      }
-    folder.write_summary(summary);
-    return summary;
+    return complete_folder(folder, [&]() {
+      std::ostringstream listing;
+      CrackRefinementParameters::print(listing, options_.overrides);
+      dsem::AtomicFile::write(folder.path("parameters.prm"), listing.str());
+      return produce(folder);
+    });
   }
 
   nlohmann::json CrackRefinementStudy::produce(dsem::RunFolder &folder) const

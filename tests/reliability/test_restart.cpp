@@ -17,6 +17,7 @@
 #include <fstream>
 
 namespace fs = std::filesystem;
+using dsemfem_test::read_json;
 using dsemfem_test::run_dsemfem;
 using dsemfem_test::scene_path;
 
@@ -43,11 +44,6 @@ namespace
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }
 
-  nlohmann::json read_json(const fs::path &file)
-  {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-  }
 
   // Datasets of two checkpoints must be equal value for value (bitwise); prints the largest
   // difference relative to the dataset's largest value so that a failure shows how far off it is.

@@ -12,15 +12,11 @@
 
 namespace
 {
+  using dsemfem_test::read_json;
   using dsemfem_test::run_dsemfem;
   using dsemfem_test::temporary_path;
   namespace fs = std::filesystem;
 
-  nlohmann::json read_json(const fs::path &file)
-  {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-  }
 } // namespace
 
 TEST(DynamicBucklingReport, FirstPeakBetweenSquashAndBucklingLoadThenLowerPeaks)

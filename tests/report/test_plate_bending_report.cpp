@@ -13,14 +13,10 @@
 
 namespace
 {
+  using dsemfem_test::read_json;
   using dsemfem_test::run_dsemfem;
   namespace fs = std::filesystem;
 
-  nlohmann::json read_json(const fs::path &file)
-  {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-  }
 
   // At 4 MPa, measured: displacements 2.34 / 1.66 / 1.12 %, force 0.42 %, plastic-zone overlap
   // 0.47. (Before the sphere strain fit had its quadratic terms: 3.5 %, 1.2 %, 0.08.)

@@ -1,9 +1,12 @@
-// Runs the dsemfem binary from tests: exit code and combined output.
+// Runs the dsemfem binary from tests: exit code and combined output; reads what it wrote.
 #pragma once
+
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <sys/wait.h>
@@ -34,6 +37,12 @@ namespace dsemfem_test
   {
     const std::size_t tree = std::hash<std::string>{}(DSEMFEM_SOURCE_DIR) % 1000000;
     return std::filesystem::temp_directory_path() / ("tree" + std::to_string(tree) + "_" + name);
+  }
+
+  inline nlohmann::json read_json(const std::filesystem::path &file)
+  {
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
   }
 
   inline std::string scene_path(const std::string &name)

@@ -16,6 +16,7 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using dsemfem_test::read_json;
 using dsemfem_test::run_dsemfem;
 using dsemfem_test::scene_path;
 
@@ -28,11 +29,6 @@ namespace
     return p;
   }
 
-  nlohmann::json read_json(const fs::path &p)
-  {
-    std::ifstream in(p);
-    return nlohmann::json::parse(in);
-  }
 
   std::size_t count_lines(const fs::path &p)
   {

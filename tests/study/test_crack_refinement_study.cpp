@@ -15,15 +15,11 @@
 
 namespace
 {
+  using dsemfem_test::read_json;
   using dsemfem_test::run_dsemfem;
   using dsemfem_test::temporary_path;
   namespace fs = std::filesystem;
 
-  nlohmann::json read_json(const fs::path &file)
-  {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-  }
 
   const std::string reduced = "study crack-refinement --force"
                               " --set 'Hybrid/layers = 3, 5' --set 'Hybrid/compared rules = '"
