@@ -371,10 +371,9 @@ namespace
 namespace
 {
   // Whether the constrained (free-free) lattice tangent at u is positive definite.
-  bool tangent_positive_definite(const dsem::DsemSystem &system, const dsem::VectorField &u,
-                                 const dsem::LatticeState &state)
+  // The block of the free (unconstrained) DoFs of a lattice matrix.
+  Eigen::SparseMatrix<double> free_block(const dsem::DsemSystem &system, const Eigen::SparseMatrix<double> &K)
   {
-    const Eigen::SparseMatrix<double> K = system.tangent(u, state, state);
     std::vector<long> index(system.n_dofs(), -1);
     long n = 0;
     for (std::size_t dof = 0; dof < system.n_dofs(); ++dof)
@@ -387,8 +386,62 @@ namespace
           entries.emplace_back(index[e.row()], index[e.col()], e.value());
     Eigen::SparseMatrix<double> free(n, n);
     free.setFromTriplets(entries.begin(), entries.end());
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky(free);
+    return free;
+  }
+
+  bool positive_definite(const Eigen::SparseMatrix<double> &A)
+  {
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky(A);
     return cholesky.info() == Eigen::Success;
+  }
+
+  bool tangent_positive_definite(const dsem::DsemSystem &system, const dsem::VectorField &u,
+                                 const dsem::LatticeState &state)
+  {
+    return positive_definite(free_block(system, system.tangent(u, state, state)));
+  }
+
+  // The DSEM's linear buckling load, the analogue of the FEM's: the lattice tangent linearised
+  // about the unloaded state, K(t) = K0 + t (K(t1) - K0) / t1 from the equilibrium at a small
+  // load parameter t1 (prestress and initial-displacement terms, both linear in t there), and
+  // the smallest t at which it loses positive definiteness, by bisection in [0, t_max]. No
+  // geometric nonlinearity of the prebuckling state, as in the FEM's linear buckling.
+  struct LinearOnset
+  {
+    double load = 0;    // |reaction| scaled to the critical t
+    double time = 0;    // critical load parameter
+    double bracket = 0; // relative width of the final bracket
+  };
+
+  LinearOnset dsem_linear_buckling(const dsem::Model &m, dsem::BoundaryRule rule, double t1, double t_max,
+                                   const std::string &reaction_region, unsigned int n_bisections = 12)
+  {
+    dsem::DsemSettings settings;
+    settings.layers = 3;
+    settings.boundary_rule = rule;
+    dsem::DsemSystem system(m, settings);
+    dsem::StaticNewtonSolver solver(system);
+    const std::vector<std::size_t> spheres = system.select(dsem::Region::parse(reaction_region), "reaction");
+    dsem::VectorField u(system.n_spheres());
+    const dsem::LatticeState state = solver.state();
+    const Eigen::SparseMatrix<double> K0 = free_block(system, system.tangent(u, state, state));
+    solver.solve(t1, u);
+    const Eigen::SparseMatrix<double> dK =
+      (free_block(system, system.tangent(u, solver.state(), solver.state())) - K0) / t1;
+    const double reaction = std::abs(solver.reaction(t1, u, spheres)[0]);
+    LinearOnset onset;
+    double good = 0, bad = t_max;
+    if (positive_definite(Eigen::SparseMatrix<double>(K0 + t_max * dK)))
+      return onset;
+    for (unsigned int i = 0; i < n_bisections; ++i)
+      {
+        const double t = 0.5 * (good + bad);
+        (positive_definite(Eigen::SparseMatrix<double>(K0 + t * dK)) ? good : bad) = t;
+      }
+    onset.time = good;
+    onset.bracket = (bad - good) / good;
+    onset.load = reaction * good / t1;
+    return onset;
   }
 
   struct TangentOnset
@@ -683,4 +736,43 @@ TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformShortCrack)
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformLongCrack)
 {
   EXPECT_GT(cracked_onset_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4), 1.5);
+}
+
+namespace
+{
+  // sigma_cr of the DSEM linear buckling of the quarter model over the FEM's (80 x 40 x 1).
+  double linear_cracked_over_fem(double crack, dsem::BoundaryRule rule, const char *name)
+  {
+    const double fem = crack == 0.02 ? 949.232e6 : 218.046e6;
+    const double t1 = crack == 0.02 ? 1e-5 : 4e-6, t_max = crack == 0.02 ? 8e-3 : 2e-3;
+    const dsem::Model m = cracked_quarter(crack, [](double t) { return t; });
+    const auto start = std::chrono::steady_clock::now();
+    const LinearOnset r = dsem_linear_buckling(m, rule, t1, t_max, "x-");
+    const double sigma = r.load / (0.05 * 0.001);
+    std::printf("cracked c = %.0f mm DSEM %s, linear buckling: sigma_cr = %.3f MPa = %.4f x FEM (pull %.4g, "
+                "bracket %.1e, %.0f s)\n",
+                crack * 1e3, name, sigma / 1e6, sigma / fem, r.time, r.bracket,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::fflush(stdout);
+    EXPECT_GT(r.load, 0.0) << "no loss of positive definiteness below the bracket's end";
+    return sigma / fem;
+  }
+} // namespace
+
+TEST(CrackedPlateBuckling, DsemLinearBucklingAgainstFem)
+{
+  // Like for like with the FEM's linear buckling: the lattice tangent linearised about the
+  // unloaded plate (no geometric nonlinearity of the prebuckling state). The nonlinear onset
+  // of the disabled tests reaches the load at 1.5% (c = 20 mm) and 0.36% (c = 40 mm) far-field
+  // strain, where the crack has opened and the flanks have turned; this separates that from the
+  // discretisation. Measured: 0.9992 and 1.0060 x FEM (nonlinear onset: 1.087 and 1.0295).
+  EXPECT_NEAR(linear_cracked_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated"), 1.0, 0.02);
+  EXPECT_NEAR(linear_cracked_over_fem(0.04, dsem::BoundaryRule::calibrated, "calibrated"), 1.0, 0.02);
+}
+
+// The uniform rule side by side (about 2 min on one core): run with --gtest_also_run_disabled_tests.
+TEST(CrackedPlateBuckling, DISABLED_DsemLinearBucklingUniformRule)
+{
+  EXPECT_GT(linear_cracked_over_fem(0.02, dsem::BoundaryRule::uniform, "uniform"), 1.5);
+  EXPECT_GT(linear_cracked_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform"), 1.5);
 }
