@@ -78,7 +78,7 @@ namespace dsemfem
                              "a moving-average window [s] >= 0 (0: no smoothing)");
     if (!(options_.peak_drop > 0 && options_.peak_drop < 1))
       throw dsem::InputError("--peak-drop", std::to_string(options_.peak_drop),
-                             "a fraction of the first peak in (0, 1)");
+                             "a fraction of the largest smoothed load in (0, 1)");
     // Every run's scene is read and its model built now, so bad input writes nothing.
     for (const std::string &rule : options_.rules)
       {

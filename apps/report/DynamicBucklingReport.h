@@ -29,7 +29,7 @@ namespace dsemfem
       std::vector<std::string> overrides;                 // --set, applied to every run
       std::vector<std::string> rules{"uniform", "calibrated"}; // DSEM/boundary rule of each run
       double smoothing_window = 2e-5;  // [s] moving average of the load before peak finding
-      double peak_drop = 0.1;          // a peak needs the load to fall by this x the first peak
+      double peak_drop = 0.1;          // a peak needs the load to fall by this x the largest smoothed load
       bool fem_reference = true;       // FEM linear buckling of the same strip
       std::string load_reaction = "platen";  // Output/reactions entry: the loading end
       std::string end_probe = "platen";      // Output/probes entry: its displacement
