@@ -697,19 +697,44 @@ namespace
   // The DSEM onset of the quarter model (3 layers, L = 0.5 mm, 183k DoFs): the loss of positive
   // definiteness of the tangent, marching from 0.9 x t_guess in steps of 0.05 x t_guess and 7
   // bisections. fem: sigma_cr of the FEM quarter model on 80 x 40 x 1 cells [Pa].
-  double cracked_onset_over_fem(double crack, dsem::BoundaryRule rule, const char *name, double fem, double t_guess)
+  // The FEM quarter model's sigma_cr on 80 x 40 x 1 cells [Pa].
+  double fem_cracked_reference(double crack) { return crack == 0.02 ? 949.232e6 : 218.046e6; }
+
+  // A DSEM onset of the quarter model (load, load parameter, bracket) over the FEM reference,
+  // printed with its run time.
+  double cracked_over_fem(double crack, const std::string &label,
+                          const std::function<std::array<double, 3>(const dsem::Model &)> &onset)
   {
     const dsem::Model m = cracked_quarter(crack, [](double t) { return t; });
     const auto start = std::chrono::steady_clock::now();
-    const TangentOnset r = dsem_tangent_onset(m, rule, t_guess, "x-", 0.9, 0.05, 7);
-    const double sigma = r.load / (0.05 * 0.001);
-    std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %u solves, "
-                "%.0f s)\n",
-                crack * 1e3, name, sigma / 1e6, sigma / fem, r.time, r.bracket, r.n_solves,
+    const std::array<double, 3> r = onset(m);
+    const double sigma = r[0] / (0.05 * 0.001), fem = fem_cracked_reference(crack);
+    std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %.0f s)\n",
+                crack * 1e3, label.c_str(), sigma / 1e6, sigma / fem, r[1], r[2],
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::fflush(stdout);
-    EXPECT_GT(r.load, 0.0) << "no onset found";
+    EXPECT_GT(r[0], 0.0) << label << ": no onset found";
     return sigma / fem;
+  }
+
+  // The nonlinear tangent onset, marching from 0.9 t_guess in steps of 0.05 t_guess, 7 bisections.
+  double cracked_onset_over_fem(double crack, dsem::BoundaryRule rule, const char *name, double t_guess)
+  {
+    return cracked_over_fem(crack, std::string(name) + ", tangent onset", [&](const dsem::Model &m) {
+      const TangentOnset r = dsem_tangent_onset(m, rule, t_guess, "x-", 0.9, 0.05, 7);
+      return std::array<double, 3>{{r.load, r.time, r.bracket}};
+    });
+  }
+
+  // The linear buckling of the lattice (t1: the small pull of the linearisation; t_max: the
+  // bracket's end, about twice the FEM's critical pull).
+  double linear_cracked_over_fem(double crack, dsem::BoundaryRule rule, const char *name)
+  {
+    const double t1 = crack == 0.02 ? 1e-5 : 4e-6, t_max = crack == 0.02 ? 8e-3 : 2e-3;
+    return cracked_over_fem(crack, std::string(name) + ", linear buckling", [&](const dsem::Model &m) {
+      const LinearOnset r = dsem_linear_buckling(m, rule, t1, t_max, "x-");
+      return std::array<double, 3>{{r.load, r.time, r.bracket}};
+    });
   }
 } // namespace
 
@@ -720,44 +745,23 @@ namespace
 // stiff in bending at 3 layers, to over-predicting by more than half (the strip: 2.26 x).
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedShortCrack)
 {
-  EXPECT_NEAR(cracked_onset_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated", 949.232e6, 1.55e-3), 1.0, 0.05);
+  EXPECT_NEAR(cracked_onset_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated", 1.55e-3), 1.0, 0.05);
 }
 
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedLongCrack)
 {
-  EXPECT_NEAR(cracked_onset_over_fem(0.04, dsem::BoundaryRule::calibrated, "calibrated", 218.046e6, 3.6e-4), 1.0, 0.05);
+  EXPECT_NEAR(cracked_onset_over_fem(0.04, dsem::BoundaryRule::calibrated, "calibrated", 3.6e-4), 1.0, 0.05);
 }
 
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformShortCrack)
 {
-  EXPECT_GT(cracked_onset_over_fem(0.02, dsem::BoundaryRule::uniform, "uniform", 949.232e6, 3.4e-3), 1.5);
+  EXPECT_GT(cracked_onset_over_fem(0.02, dsem::BoundaryRule::uniform, "uniform", 3.4e-3), 1.5);
 }
 
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetUniformLongCrack)
 {
-  EXPECT_GT(cracked_onset_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform", 218.046e6, 7.2e-4), 1.5);
+  EXPECT_GT(cracked_onset_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform", 7.2e-4), 1.5);
 }
-
-namespace
-{
-  // sigma_cr of the DSEM linear buckling of the quarter model over the FEM's (80 x 40 x 1).
-  double linear_cracked_over_fem(double crack, dsem::BoundaryRule rule, const char *name)
-  {
-    const double fem = crack == 0.02 ? 949.232e6 : 218.046e6;
-    const double t1 = crack == 0.02 ? 1e-5 : 4e-6, t_max = crack == 0.02 ? 8e-3 : 2e-3;
-    const dsem::Model m = cracked_quarter(crack, [](double t) { return t; });
-    const auto start = std::chrono::steady_clock::now();
-    const LinearOnset r = dsem_linear_buckling(m, rule, t1, t_max, "x-");
-    const double sigma = r.load / (0.05 * 0.001);
-    std::printf("cracked c = %.0f mm DSEM %s, linear buckling: sigma_cr = %.3f MPa = %.4f x FEM (pull %.4g, "
-                "bracket %.1e, %.0f s)\n",
-                crack * 1e3, name, sigma / 1e6, sigma / fem, r.time, r.bracket,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    std::fflush(stdout);
-    EXPECT_GT(r.load, 0.0) << "no loss of positive definiteness below the bracket's end";
-    return sigma / fem;
-  }
-} // namespace
 
 TEST(CrackedPlateBuckling, DsemLinearBucklingAgainstFem)
 {
@@ -765,7 +769,7 @@ TEST(CrackedPlateBuckling, DsemLinearBucklingAgainstFem)
   // unloaded plate (no geometric nonlinearity of the prebuckling state). The nonlinear onset
   // of the disabled tests reaches the load at 1.5% (c = 20 mm) and 0.36% (c = 40 mm) far-field
   // strain, where the crack has opened and the flanks have turned; this separates that from the
-  // discretisation. Measured: 0.9992 and 1.0060 x FEM (nonlinear onset: 1.087 and 1.0295).
+  // discretisation. Measured: 0.9987 and 1.0051 x FEM (nonlinear onset: 1.087 and 1.0295).
   EXPECT_NEAR(linear_cracked_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated"), 1.0, 0.02);
   EXPECT_NEAR(linear_cracked_over_fem(0.04, dsem::BoundaryRule::calibrated, "calibrated"), 1.0, 0.02);
 }
