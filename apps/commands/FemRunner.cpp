@@ -37,13 +37,6 @@ namespace dsemfem
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
 
-    // Whether step k of n is one of `outputs` evenly spaced output steps (the last always is).
-    bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
-    {
-      if (k == n)
-        return true;
-      return (k * outputs) / n != ((k - 1) * outputs) / n;
-    }
 
     std::vector<Point<3>> line_points(const fem::FemSettings::SampleLine &line)
     {
@@ -416,9 +409,8 @@ namespace dsemfem
         const double t = analysis.end_time * double(k) / n;
         const fem::StaticSolver::StepReport step = solver.advance_to(t);
         max_iterations = std::max(max_iterations, step.n_newton_iterations);
-        const bool history = is_output_step(k, n, out.n_history_outputs);
-        const bool fields =
-          is_output_step(k, n, out.n_field_outputs) || out.reaches_field_time(analysis.end_time * double(k - 1) / n, t);
+        const bool history = dsem::OutputSettings::is_output_step(k, n, out.n_history_outputs);
+        const bool fields = out.is_field_step(k, n, analysis.end_time * double(k - 1) / n, t);
         if (history || fields)
           post_->update();
         if (history)
@@ -498,8 +490,8 @@ namespace dsemfem
         dynamics.advance();
         const double balance = dynamics.energies().relative_balance();
         worst_balance = std::max(worst_balance, std::abs(dynamics.energies().balance()));
-        const bool fields = is_output_step(k, n, out.n_field_outputs) || out.reaches_field_time(time_before, p.time());
-        snapshot(k, p.time(), is_output_step(k, n, out.n_history_outputs), fields);
+        const bool fields = out.is_field_step(k, n, time_before, p.time());
+        snapshot(k, p.time(), dsem::OutputSettings::is_output_step(k, n, out.n_history_outputs), fields);
         if (fields)
           fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, dynamics, {worst_balance});
         progress.update(k, p.time(), "energy error " + format(balance));

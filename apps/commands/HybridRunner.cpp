@@ -33,12 +33,6 @@ namespace dsemfem
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
 
-    bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
-    {
-      if (k == n)
-        return true;
-      return (k * outputs) / n != ((k - 1) * outputs) / n;
-    }
 
     std::string format(double v) { return dsem::number_text(v, 6); }
   } // namespace
@@ -281,9 +275,8 @@ namespace dsemfem
         total_iterations += report.iterations;
         max_iterations = std::max(max_iterations, report.iterations);
         worst_residual = std::max(worst_residual, report.residual);
-        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
-        const bool field_step = is_output_step(k, n, model.output.n_field_outputs) ||
-                                model.output.reaches_field_time(model.analysis.end_time * double(k - 1) / n, t);
+        const bool history_step = dsem::OutputSettings::is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = model.output.is_field_step(k, n, model.analysis.end_time * double(k - 1) / n, t);
         if (history_step || field_step)
           record(k, t, report.iterations, report.residual, field_step);
         if (field_step)
@@ -443,9 +436,8 @@ namespace dsemfem
         const double error = scale > 0 ? balance / scale : 0.0;
         worst_energy = std::max(worst_energy, std::abs(balance));
         worst_tie = std::max(worst_tie, e[5]);
-        const bool history_step = is_output_step(k, n, model.output.n_history_outputs);
-        const bool field_step =
-          is_output_step(k, n, model.output.n_field_outputs) || model.output.reaches_field_time(time_before, d.time());
+        const bool history_step = dsem::OutputSettings::is_output_step(k, n, model.output.n_history_outputs);
+        const bool field_step = model.output.is_field_step(k, n, time_before, d.time());
         if (history_step || field_step)
           {
             const auto t_out = Clock::now();

@@ -1,6 +1,7 @@
 #include "dsem/integrators/StableTimeStep.h"
 
 #include "dsem/base/InputError.h"
+#include "dsem/base/NumberText.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,16 +10,6 @@
 
 namespace dsem
 {
-  namespace
-  {
-    std::string format(const char *pattern, double a, double b = 0, double c = 0)
-    {
-      char text[256];
-      std::snprintf(text, sizeof text, pattern, a, b, c);
-      return text;
-    }
-  } // namespace
-
   double StableTimeStep::bound(double omega_max, const DsemSettings &settings)
   {
     double dt = 2.0 / omega_max;

@@ -34,5 +34,18 @@ namespace dsem
       const auto next = std::upper_bound(field_times.begin(), field_times.end(), t_before);
       return next != field_times.end() && *next <= t_after + 1e-12 * std::abs(t_after);
     }
+
+    // Whether step k of n is one of `outputs` evenly spaced output steps (the last always is).
+    static bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
+    {
+      return k == n || (k * outputs) / n != ((k - 1) * outputs) / n;
+    }
+
+    // FEM and hybrid runs: fields at step k of n (from t_before to t_after), evenly spaced or
+    // reaching a field time.
+    bool is_field_step(std::size_t k, std::size_t n, double t_before, double t_after) const
+    {
+      return is_output_step(k, n, n_field_outputs) || reaches_field_time(t_before, t_after);
+    }
   };
 } // namespace dsem

@@ -29,13 +29,6 @@ namespace dsem
   {
     std::string text(double v) { return number_text(v, 10); }
 
-    std::string format(const char *pattern, double a, double b = 0, double c = 0)
-    {
-      char out[256];
-      std::snprintf(out, sizeof out, pattern, a, b, c);
-      return out;
-    }
-
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
 

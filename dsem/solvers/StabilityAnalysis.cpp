@@ -1,5 +1,6 @@
 #include "dsem/solvers/StabilityAnalysis.h"
 
+#include "dsem/base/NumberText.h"
 #include "dsem/bonds/TangentStiffness.h"
 
 #include <Eigen/Dense>
@@ -12,13 +13,6 @@ namespace dsem
 {
   namespace
   {
-    std::string format(const char *pattern, double a, double b = 0)
-    {
-      char text[256];
-      std::snprintf(text, sizeof text, pattern, a, b);
-      return text;
-    }
-
     Eigen::SparseMatrix<double> free_block(const DsemSystem &system, const Eigen::SparseMatrix<double> &K)
     {
       std::vector<long> index(system.n_dofs(), -1);

@@ -1,6 +1,7 @@
 #include "dsem/system/DsemSimulation.h"
 
 #include "dsem/base/InputError.h"
+#include "dsem/base/NumberText.h"
 #include "dsem/base/RunFailure.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/integrators/StableTimeStep.h"
@@ -20,13 +21,6 @@ namespace dsem
 {
   namespace
   {
-    std::string format(const char *pattern, double a, double b = 0, double c = 0)
-    {
-      char text[256];
-      std::snprintf(text, sizeof text, pattern, a, b, c);
-      return text;
-    }
-
     nlohmann::json vector_json(const std::array<double, 3> &v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
   } // namespace
 
