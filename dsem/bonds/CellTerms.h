@@ -129,8 +129,10 @@ namespace dsem
     }
 
     // Tangential term: adds P = F S to P; returns W. plastic (6 components xx yy zz yz xz xy, may
-    // be null): the plastic strain the term does not see (j2 plasticity).
-    static double add_tangential(const Matrix &G, const Tangential &c, Matrix &P, const double *plastic = nullptr)
+    // be null): the plastic strain the term does not see (j2 plasticity); stress_out (may be
+    // null): S in the same 6 components, which is -dW/d(plastic).
+    static double add_tangential(const Matrix &G, const Tangential &c, Matrix &P, const double *plastic = nullptr,
+                                 double *stress_out = nullptr)
     {
       const Matrix F = deformation_gradient(G);
       Matrix E = green_lagrange(G);
@@ -143,6 +145,11 @@ namespace dsem
         }
       Matrix S{};
       const double W = tangential_stress(E, c, S);
+      if (stress_out)
+        {
+          stress_out[0] = S[0][0], stress_out[1] = S[1][1], stress_out[2] = S[2][2];
+          stress_out[3] = S[1][2], stress_out[4] = S[0][2], stress_out[5] = S[0][1];
+        }
       for (int i = 0; i < 3; ++i)
         for (int J = 0; J < 3; ++J)
           P[i][J] += F[i][0] * S[0][J] + F[i][1] * S[1][J] + F[i][2] * S[2][J];

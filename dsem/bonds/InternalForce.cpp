@@ -51,12 +51,21 @@ namespace dsem
       out[2] = e[4] * X[0] + e[3] * X[1] + e[2] * X[2];
     }
 
+    // Adds a * (X (x) Y + Y (x) X) / 2 to a symmetric tensor (xx yy zz yz xz xy).
+    inline void add_symmetric_product(double a, const double X[3], const double Y[3], double *out)
+    {
+      out[0] += a * X[0] * Y[0], out[1] += a * X[1] * Y[1], out[2] += a * X[2] * Y[2];
+      out[3] += 0.5 * a * (X[1] * Y[2] + X[2] * Y[1]);
+      out[4] += 0.5 * a * (X[0] * Y[2] + X[2] * Y[0]);
+      out[5] += 0.5 * a * (X[0] * Y[1] + X[1] * Y[0]);
+    }
+
     // One bond: force on i (towards j when stretched) and its energy; du = u_j - u_i.
     // `plastic`: j2 -> e_bar X (3 values); spring -> pointers to committed/trial elongation.
     template <bool classic, Plastic P, bool want_stretch = false>
     inline double bond_law(const BondGeometry &g, double kn, double ks, const double du[3], double f[3],
                            const double *j2_offset, double spring_committed, double *spring_trial, double yield_strain,
-                           double &plastic_work, double &stretch)
+                           double &plastic_work, double &stretch, double *axial_force = nullptr)
     {
       if constexpr (classic)
         {
@@ -119,6 +128,8 @@ namespace dsem
           const double scale = kn * elongation / length;
           for (int c = 0; c < 3; ++c)
             f[c] = scale * d[c];
+          if (axial_force)
+            *axial_force = kn * elongation;
           return 0.5 * kn * elongation * elongation;
         }
     }
@@ -139,8 +150,12 @@ namespace dsem
       const double *spring_committed = nullptr;
       double *spring_trial = nullptr;
       double yield_strain = 0, plastic_work = 0;
+      double *conjugate = nullptr;
       if constexpr (P == Plastic::j2)
-        plastic_strain = ctx->trial->plastic_strain.data();
+        {
+          plastic_strain = ctx->trial->plastic_strain.data();
+          conjugate = ctx->plastic_conjugate;
+        }
       if constexpr (P == Plastic::spring)
         {
           spring_committed = ctx->committed->bond_plastic_elongation.data();
@@ -158,13 +173,26 @@ namespace dsem
               continue;
             const std::size_t j = s + offset[d];
             const double du[3] = {u.x[j] - u.x[s], u.y[j] - u.y[s], u.z[j] - u.z[s]};
-            double fb[3], j2_offset[3] = {0, 0, 0}, stretch = 0;
+            double fb[3], j2_offset[3] = {0, 0, 0}, stretch = 0, axial = 0;
             if constexpr (P == Plastic::j2)
               plastic_offset(plastic_strain + 6 * s, plastic_strain + 6 * j, geometry[d].offset, j2_offset);
             W += bond_law<classic, P, fracture>(geometry[d], kn_table[code], ks_table[code], du, fb, j2_offset,
                                       P == Plastic::spring ? spring_committed[nd * s + d] : 0.0,
                                       P == Plastic::spring ? spring_trial + nd * s + d : nullptr, yield_strain,
-                                      plastic_work, stretch);
+                                      plastic_work, stretch, conjugate ? &axial : nullptr);
+            if constexpr (P == Plastic::j2)
+              if (conjugate)
+                {
+                  // The bond sees the mean of the two plastic strains: half of -dW/de_bar to each.
+                  const double *X = geometry[d].offset.data();
+                  double half[6] = {0, 0, 0, 0, 0, 0};
+                  if constexpr (classic)
+                    add_symmetric_product(0.5, fb, X, half);
+                  else
+                    add_symmetric_product(0.5 * axial / geometry[d].length, X, X, half);
+                  for (int q = 0; q < 6; ++q)
+                    conjugate[6 * s + q] += half[q], conjugate[6 * j + q] += half[q];
+                }
             if constexpr (fracture)
               {
                 bool breaks = ctx->critical_stretch > 0 && stretch > ctx->critical_stretch;
@@ -204,7 +232,12 @@ namespace dsem
                       for (int a = 0; a < 8; ++a)
                         for (int q = 0; q < 6; ++q)
                           mean[q] += plastic_strain[6 * corners[a] + q] / 8.0;
-                      W += CellTerms::add_tangential(G, k.cell_tangential(c), P_, mean);
+                      double S[6];
+                      W += CellTerms::add_tangential(G, k.cell_tangential(c), P_, mean, conjugate ? S : nullptr);
+                      if (conjugate)
+                        for (int a = 0; a < 8; ++a)
+                          for (int q = 0; q < 6; ++q)
+                            conjugate[6 * corners[a] + q] += S[q] / 8.0;
                     }
                   else
                     W += CellTerms::add_tangential(G, k.cell_tangential(c), P_);

@@ -36,6 +36,9 @@ namespace dsem
       double critical_stretch = 0;             // fracture: stretch beyond which a bond breaks (0 = off)
       double critical_plastic_strain = 0;      // fracture, j2: mean equivalent plastic strain (0 = off)
       std::vector<std::pair<std::size_t, int>> *candidates = nullptr; // fracture: bonds to break (out)
+      // j2 (may be null): adds -dW/de_p of every sphere's plastic strain (6 per sphere, xx yy zz
+      // yz xz xy; the stress conjugate to it times the sphere's volume). The caller zeroes it.
+      double *plastic_conjugate = nullptr;
     };
 
     explicit InternalForce(const LatticeStiffness &stiffness);

@@ -140,13 +140,8 @@ namespace dsem
       }
     if (system_.has_plasticity())
       {
-        // j2: book what the lattice released at this u when the plastic strains moved from the
-        // committed to the return-mapped ones (exact, so the energy balance closes).
-        if (system_.model().material.plasticity == PlasticityModel::j2 && r.plastic_work != 0)
-          {
-            r.plastic_work = system_.lattice_energy(u_, committed_) - (r.strain_energy - r.contact.energy);
-            trial_.plastic_work = committed_.plastic_work + r.plastic_work;
-          }
+        // The plastic work is what the lattice released at this u (exact for j2, so the energy
+        // balance closes).
         std::swap(committed_, trial_);
         energies_.dissipated += r.plastic_work;
       }

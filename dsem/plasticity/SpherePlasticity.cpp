@@ -169,35 +169,35 @@ namespace dsem
       }
   }
 
-  double SpherePlasticity::return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial,
-                                      const std::vector<double> &volume) const
+  SpherePlasticity::Outcome SpherePlasticity::return_map(const VectorField &u, const std::vector<double> &conjugate,
+                                                         const LatticeState &committed, LatticeState &trial) const
   {
     const std::size_t n = lattice_.n_spheres();
     std::vector<double> strain;
     strains(u, strain);
-    trial.plastic_strain.resize(6 * n);
-    trial.equivalent_plastic_strain.resize(n);
-    double work = 0;
+    trial.plastic_strain = committed.plastic_strain;
+    trial.equivalent_plastic_strain = committed.equivalent_plastic_strain;
+    Outcome outcome;
     for (std::size_t s = 0; s < n; ++s)
       {
-        J2ReturnMapping::Symmetric e, p_old, p_new, sigma;
+        J2ReturnMapping::Symmetric e, p_old, p_new, sigma, dp, lattice_stress;
         for (int c = 0; c < 6; ++c)
           e[c] = strain[6 * s + c], p_old[c] = committed.plastic_strain[6 * s + c];
         double alpha = 0;
-        const double d_gamma =
-          law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma);
+        if (law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma) == 0)
+          continue;
+        for (int c = 0; c < 6; ++c)
+          dp[c] = p_new[c] - p_old[c], lattice_stress[c] = conjugate[6 * s + c];
+        if (J2ReturnMapping::contract(lattice_stress, dp) < 0)
+          {
+            ++outcome.n_refused;
+            continue;
+          }
         for (int c = 0; c < 6; ++c)
           trial.plastic_strain[6 * s + c] = p_new[c];
         trial.equivalent_plastic_strain[s] = alpha;
-        if (d_gamma > 0)
-          {
-            J2ReturnMapping::Symmetric dp;
-            for (int c = 0; c < 6; ++c)
-              dp[c] = p_new[c] - p_old[c];
-            work += volume[s] * J2ReturnMapping::contract(sigma, dp);
-          }
+        ++outcome.n_flowing;
       }
-    trial.plastic_work = committed.plastic_work + work;
-    return work;
+    return outcome;
   }
 } // namespace dsem

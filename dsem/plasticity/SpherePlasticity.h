@@ -11,6 +11,14 @@
 // elastic deformation: delta_e = delta - (X . e_p_bar . X) / l with e_p_bar the mean of the two
 // spheres' plastic strains (cells subtract the mean of their 8 corners). Under homogeneous
 // deformation this is exactly the continuum J2 model.
+//
+// Where the plastic strain varies between neighbours (a hinge through three layers, the
+// calibrated rule's layer factors) the bonds see another elastic strain than the sphere's own,
+// and the continuum flow direction can raise the lattice's energy instead of releasing it
+// (the dynamic strip buckling created energy that way, docs/validation.md). So a sphere's flow
+// is kept only where it releases energy to first order: sigma_lat : de_p >= 0 with sigma_lat =
+// -(1/V) dW/de_p the stress conjugate to its plastic strain in the lattice's own energy
+// (InternalForce's plastic_conjugate); elsewhere the sphere stays elastic for the step.
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -36,10 +44,15 @@ namespace dsem
     // Green-Lagrange strain of every sphere (6 per sphere).
     void strains(const VectorField &u, std::vector<double> &strain) const;
 
-    // Return mapping of every sphere from the committed state; writes plastic strains of the
-    // trial state and returns the plastic work of the increment, sum_i V_i sigma_i : d e_p.
-    double return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial,
-                      const std::vector<double> &volume) const;
+    // Return mapping of every sphere from the committed state; writes the plastic strains of
+    // the trial state. conjugate: -dW/de_p of the lattice at u and the committed plastic strains
+    // (6 per sphere); flow against it is refused. Returns the number of spheres that flowed.
+    struct Outcome
+    {
+      std::size_t n_flowing = 0, n_refused = 0;
+    };
+    Outcome return_map(const VectorField &u, const std::vector<double> &conjugate, const LatticeState &committed,
+                       LatticeState &trial) const;
 
     const J2ReturnMapping &law() const { return law_; }
     void initialize(LatticeState &state) const;

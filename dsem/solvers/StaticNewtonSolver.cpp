@@ -30,6 +30,10 @@ namespace dsem
     const std::size_t n = system_.n_spheres();
     VectorField f_int(n), f_ext(n);
     last_ = system_.internal_forces(u, f_int, committed_, trial_);
+    // A load step's trial stress overshoots far: its dissipation is the lattice stress after the
+    // return times the plastic strain increment (backward Euler), not the energy released at u.
+    last_.plastic_work = last_.plastic_work_at_final_stress;
+    trial_.plastic_work = committed_.plastic_work + last_.plastic_work;
     system_.external_force(t, f_ext);
     r_free.assign(n_free_, 0.0);
     double norm = 0, applied = 0, supports = 0;

@@ -274,16 +274,6 @@ namespace dsem
     return c;
   }
 
-  double DsemSystem::lattice_energy(const VectorField &u, const LatticeState &state) const
-  {
-    VectorField f(n_spheres());
-    if (!force_->has_features())
-      return force_->compute(u, f);
-    // The j2 bond terms only read the plastic strains of `trial`; no fracture candidates asked.
-    InternalForce::Context c = context(state, const_cast<LatticeState &>(state), nullptr);
-    return force_->compute(u, f, c);
-  }
-
   DsemSystem::ForceResult DsemSystem::internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed,
                                                       LatticeState &trial,
                                                       std::vector<std::pair<std::size_t, int>> *candidates) const
@@ -293,15 +283,45 @@ namespace dsem
       r.strain_energy = force_->compute(u, f);
     else
       {
-        if (plasticity_)
-          r.plastic_work = plasticity_->return_map(u, committed, trial, volume_);
         std::vector<std::pair<std::size_t, int>> ignored;
-        InternalForce::Context c = context(committed, trial, settings_.fracture() ? (candidates ? candidates : &ignored) : nullptr);
-        r.strain_energy = force_->compute(u, f, c);
-        if (model_.material.plasticity == PlasticityModel::spring)
+        std::vector<std::pair<std::size_t, int>> *wanted =
+          settings_.fracture() ? (candidates ? candidates : &ignored) : nullptr;
+        if (plasticity_)
           {
-            r.plastic_work = c.plastic_work;
-            trial.plastic_work = committed.plastic_work + c.plastic_work;
+            // j2: the lattice at the committed plastic strains gives the stress conjugate to
+            // each sphere's plastic strain (flow against it is refused); if no sphere flows,
+            // that evaluation is the answer. Otherwise the forces at the return-mapped strains,
+            // and the plastic work is exactly the energy the lattice released at this u.
+            std::vector<double> conjugate(6 * n_spheres(), 0.0);
+            InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
+            c.plastic_conjugate = conjugate.data();
+            const double before = force_->compute(u, f, c);
+            if (plasticity_->return_map(u, conjugate, committed, trial).n_flowing == 0)
+              r.strain_energy = before;
+            else
+              {
+                if (wanted)
+                  wanted->clear();
+                InternalForce::Context t = context(committed, trial, wanted);
+                std::fill(conjugate.begin(), conjugate.end(), 0.0);
+                t.plastic_conjugate = conjugate.data();
+                r.strain_energy = force_->compute(u, f, t);
+                r.plastic_work = before - r.strain_energy;
+                for (std::size_t q = 0; q < conjugate.size(); ++q)
+                  r.plastic_work_at_final_stress +=
+                    conjugate[q] * (trial.plastic_strain[q] - committed.plastic_strain[q]) * (q % 6 < 3 ? 1.0 : 2.0);
+              }
+            trial.plastic_work = committed.plastic_work + r.plastic_work;
+          }
+        else
+          {
+            InternalForce::Context c = context(committed, trial, wanted);
+            r.strain_energy = force_->compute(u, f, c);
+            if (model_.material.plasticity == PlasticityModel::spring)
+              {
+                r.plastic_work = r.plastic_work_at_final_stress = c.plastic_work;
+                trial.plastic_work = committed.plastic_work + c.plastic_work;
+              }
           }
       }
     if (contact_)

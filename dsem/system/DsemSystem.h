@@ -75,17 +75,15 @@ namespace dsem
     struct ForceResult
     {
       double strain_energy = 0; // elastic energy of bonds and cells plus contact energy
-      double plastic_work = 0;  // plastic work of the increment committed -> trial
+      double plastic_work = 0;  // plastic work of the increment committed -> trial (j2: the
+                                // lattice energy released at u, exactly: explicit steps)
+      // j2: sum over spheres of V sigma : de_p at the lattice stress after the return (backward
+      // Euler: static load steps, whose trial stress overshoots far); spring: plastic_work.
+      double plastic_work_at_final_stress = 0;
       PenaltyContact::Statistics contact;
     };
     ForceResult internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed, LatticeState &trial,
                                 std::vector<std::pair<std::size_t, int>> *candidates = nullptr) const;
-    // Elastic energy of bonds and cells at u with the plastic strains of `state` (no contact).
-    // j2: the energy before and after a return mapping at the same u differ by exactly what
-    // the lattice dissipated; the continuum sigma : de_p of the sphere stresses is only close
-    // to it where the lattice stress is the continuum's (not at free faces with the uniform rule,
-    // nor in bending hinges).
-    double lattice_energy(const VectorField &u, const LatticeState &state) const;
     // The state before any loading (zero plastic strain).
     LatticeState initial_state() const;
     bool has_plasticity() const { return model_.material.plasticity != PlasticityModel::none; }

@@ -1,7 +1,9 @@
-// Plasticity of the lattice: the J2 radial return on known trial states, the homogeneous
-// uniaxial path of a j2 block against the analytic elastic-plastic curves (loading, unloading,
-// residual strain, plastic incompressibility), and the spring model's initial slope and yield
-// point against its calibration.
+// Plasticity of the lattice: the J2 radial return on known trial states, the sphere strain fit at
+// surfaces, the sphere return (uniform strain: the continuum return at every sphere; flow that
+// would raise the lattice energy is refused), the homogeneous uniaxial path of a j2 block
+// against the analytic elastic-plastic curves (loading, unloading, residual strain, plastic
+// incompressibility), the energy balance of an explicit hinge, and the spring model's initial
+// slope and yield point against its calibration.
 #include "DsemTestSupport.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/plasticity/J2ReturnMapping.h"
@@ -243,15 +245,110 @@ TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
       }
 }
 
+TEST(SpherePlasticity, UniformStrainReturnsLikeTheContinuumAtEverySphere)
+{
+  // A cell-rule block under a uniform strain beyond yield (small, so the lattice is linear to
+  // 1e-6): every sphere, faces, edges and corners included, takes the continuum radial return's
+  // plastic strain (the energy check of the flow refuses none of them), and the plastic work
+  // booked is the lattice energy released.
+  const double L = 1e-3, E = 200e9, nu = 0.3, strain = 1e-6;
+  Model m = dsem_test::box_model({{5, 4, 3}}, L, E, nu);
+  m.material.plasticity = PlasticityModel::j2;
+  m.material.yield_stress = 1.5 * E * strain / 4; // well inside the plastic range of the state below
+  m.material.hardening_modulus = 0.05 * E;
+  DsemSystem system(m, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L));
+  // Shear and stretch together: e = sym(G).
+  const dsem_test::Matrix3 G{{{strain, 0.4 * strain, 0}, {0.4 * strain, -0.3 * strain, 0.2 * strain}, {0, 0.2 * strain, 0.5 * strain}}};
+  const VectorField u = dsem_test::affine_displacement(system.lattice(), G);
+  const LatticeState committed = system.initial_state();
+  LatticeState trial = committed;
+  VectorField f(system.n_spheres());
+  const DsemSystem::ForceResult r = system.internal_forces(u, f, committed, trial);
+  const J2ReturnMapping &law = system.sphere_plasticity()->law();
+  const Sym e{{G[0][0], G[1][1], G[2][2], G[1][2], G[0][2], G[0][1]}};
+  Sym p_expected, sigma;
+  double alpha_expected = 0;
+  ASSERT_GT(law.update(e, Sym{}, 0.0, p_expected, alpha_expected, sigma), 0.0);
+  LatticeState unchanged = committed;
+  Model rigid = m;
+  rigid.material.yield_stress = 1e12;
+  const double before = DsemSystem(rigid, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L))
+                          .internal_forces(u, f, committed, unchanged)
+                          .strain_energy;
+  for (std::size_t s = 0; s < system.n_spheres(); ++s)
+    {
+      for (int c = 0; c < 6; ++c)
+        EXPECT_NEAR(trial.plastic_strain[6 * s + c], p_expected[c], 1e-5 * alpha_expected)
+          << "sphere " << s << " (" << static_cast<int>(system.lattice().sphere_class(s)) << ") component " << c;
+      EXPECT_NEAR(trial.equivalent_plastic_strain[s], alpha_expected, 1e-5 * alpha_expected) << s;
+    }
+  EXPECT_GT(r.plastic_work, 0.0);
+  EXPECT_NEAR(r.plastic_work, before - r.strain_energy, 1e-12 * before);
+}
+
+TEST(SpherePlasticity, FlowThatWouldRaiseTheLatticeEnergyIsRefused)
+{
+  // The state that made the calibrated strip create energy (docs/validation.md): in a 3-layer
+  // plate the middle layer carries a transverse shear plastic strain e_xz = -0.01 that its faces
+  // do not, and the plate is sheared to E_xz = -0.006. The continuum trial stress
+  // 2G (E_xz - e_p) of a middle sphere is positive, but its bonds and cells see the mean plastic
+  // strain of their spheres (-0.005), so their elastic shear is negative: flowing along the
+  // continuum stress would raise the lattice energy. Those spheres keep their plastic strain;
+  // the faces flow (both measures agree there), and the lattice releases energy, booked exactly.
+  // (Without the check the middle layer flows towards the continuum stress.)
+  for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::cell, BoundaryRule::calibrated})
+    {
+      const double L = 1e-3;
+      Model m = dsem_test::box_model({{9, 6, 3}}, L, 200e9, 0.3);
+      m.material.plasticity = PlasticityModel::j2;
+      // Yield within reach of both (von Mises 1.07 GPa in the middle, 1.6 GPa at the faces), so
+      // that the faces' flow is a moderate step.
+      m.material.yield_stress = 1000e6;
+      DsemSystem system(m, dsem_test::settings(StiffnessModel::objective, rule, L));
+      LatticeState committed = system.initial_state();
+      for (std::size_t s = 0; s < system.n_spheres(); ++s)
+        if (system.lattice().grid_index(s)[2] == 1)
+          committed.plastic_strain[6 * s + 4] = -0.01, committed.equivalent_plastic_strain[s] = 0.0115;
+      const dsem_test::Matrix3 G{{{0, 0, -0.012}, {0, 0, 0}, {0, 0, 0}}}; // E_xz = -0.006
+      const VectorField u = dsem_test::affine_displacement(system.lattice(), G);
+      VectorField f(system.n_spheres());
+      LatticeState unchanged = committed;
+      // The lattice energy at the committed plastic strains: an evaluation in which nothing
+      // yields (yield stress out of reach) returns exactly that.
+      Model rigid = m;
+      rigid.material.yield_stress = 1e12;
+      const DsemSystem reference(rigid, dsem_test::settings(StiffnessModel::objective, rule, L));
+      const double before = reference.internal_forces(u, f, committed, unchanged).strain_energy;
+      LatticeState trial = committed;
+      const DsemSystem::ForceResult r = system.internal_forces(u, f, committed, trial);
+      std::size_t n_moved = 0;
+      for (std::size_t s = 0; s < system.n_spheres(); ++s)
+        n_moved += trial.equivalent_plastic_strain[s] != committed.equivalent_plastic_strain[s];
+      std::printf("rule %d: %zu spheres flowed, lattice energy %.6g -> %.6g J\n", static_cast<int>(rule), n_moved,
+                  before, r.strain_energy);
+      EXPECT_GT(n_moved, 0u);
+      EXPECT_LT(r.strain_energy, before);
+      EXPECT_NEAR(r.plastic_work, before - r.strain_energy, 1e-12 * before);
+      for (std::size_t s = 0; s < system.n_spheres(); ++s)
+        {
+          const bool middle = system.lattice().grid_index(s)[2] == 1;
+          const double moved = trial.plastic_strain[6 * s + 4] - committed.plastic_strain[6 * s + 4];
+          if (middle)
+            EXPECT_LE(moved, 0.0) << s; // never towards the continuum stress
+          else
+            EXPECT_LT(moved, 0.0) << s; // the faces flow towards E_xz
+        }
+    }
+}
+
 TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
 {
   // A j2 cantilever (40 x 4 x 3 spheres, L = 1 mm) whose tip is driven sideways until a plastic
   // hinge forms at the root, explicit and undamped. The dissipation booked is the elastic
   // energy the lattice releases when the plastic strains are return-mapped at fixed u, so
   // work of loads and supports = kinetic + elastic + dissipated holds to the time-integration
-  // error. The continuum sigma : de_p of the sphere stresses differs from it where the lattice
-  // stress is not the continuum's: with the uniform rule at the free faces it left 20% of the
-  // work unaccounted in the dynamic buckling strip (docs/validation.md).
+  // error. (A continuum sigma : de_p of fitted sphere stresses left 20% of the work
+  // unaccounted in the dynamic buckling strip with the uniform rule, docs/validation.md.)
   for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::calibrated})
     {
       const double L = 1e-3;
