@@ -16,36 +16,80 @@ namespace dsem
     constexpr int nd = CubicLattice::n_directions;
 
     // Calls body(j, k) for every row, on all threads, in two colours of slabs along the larger of
-    // the y and z extents: a slab's writes reach at most one row or plane into its neighbours,
-    // which belong to the other colour. Returns the sum of what body returns.
-    template <class Body>
-    double for_each_row(int ny, int nz, Body &&body)
+    // the y and z extents: a slab's writes reach at most one plane into its neighbours, which
+    // belong to the other colour. Returns the sum of what body returns. zero_row(j, k) is called for
+    // every row once, just before the first body that writes it (a plane a - 1, a or a + 1 along
+    // the slab axis is written by the rows of plane a), so that the zeroing of the forces is not a
+    // pass of its own: colour 0 zeroes its planes and the neighbour planes it writes into, colour 1
+    // what remains of its own (slabs have at least 2 planes).
+    template <class ZeroRow, class Body>
+    double for_each_row(int ny, int nz, ZeroRow &&zero_row, Body &&body)
     {
       const bool along_z = nz >= ny;
       const int extent = along_z ? nz : ny, other = along_z ? ny : nz;
       const int threads = omp_get_max_threads();
       const int n_slabs = std::min(2 * threads, extent / 2);
-      double sum = 0;
+      auto slab = [&](int begin, int end, int zero_begin, int zero_end) {
+        double sum = 0;
+        int next = zero_begin;
+        for (int a = begin; a < end; ++a)
+          {
+            for (; next < zero_end && next <= a + 1; ++next)
+              for (int b = 0; b < other; ++b)
+                along_z ? zero_row(b, next) : zero_row(next, b);
+            for (int b = 0; b < other; ++b)
+              sum += along_z ? body(b, a) : body(a, b);
+          }
+        return sum;
+      };
       if (threads == 1 || n_slabs < 2)
-        {
-          for (int k = 0; k < nz; ++k)
-            for (int j = 0; j < ny; ++j)
-              sum += body(j, k);
-          return sum;
-        }
+        return slab(0, extent, 0, extent);
+      double sum = 0;
 #pragma omp parallel reduction(+ : sum)
       for (int colour = 0; colour < 2; ++colour)
         {
 #pragma omp for schedule(static)
-          for (int slab = colour; slab < n_slabs; slab += 2)
+          for (int s = colour; s < n_slabs; s += 2)
             {
-              const int begin = static_cast<int>(static_cast<long>(extent) * slab / n_slabs);
-              const int end = static_cast<int>(static_cast<long>(extent) * (slab + 1) / n_slabs);
-              for (int a = begin; a < end; ++a)
-                for (int b = 0; b < other; ++b)
-                  sum += along_z ? body(b, a) : body(a, b);
+              const int begin = static_cast<int>(static_cast<long>(extent) * s / n_slabs);
+              const int end = static_cast<int>(static_cast<long>(extent) * (s + 1) / n_slabs);
+              if (colour == 0)
+                sum += slab(begin, end, std::max(begin - 1, 0), std::min(end + 1, extent));
+              else
+                sum += slab(begin, end, begin + 1, end == extent ? end : end - 1);
             }
           // The implicit barrier of omp for separates the colours.
+        }
+      return sum;
+    }
+
+    // The vector width the loop tails are written for (AVX-512 doubles; correct for any width).
+    constexpr int lanes = 8;
+
+    // Sums step(i, live) over i in [0, count) without a scalar remainder: the last, partial
+    // vector is run as a full one over [count - lanes, count) with the lanes already done passed
+    // live = false (they must add nothing; a remainder of up to 7 scalar bonds per loop cost as
+    // much as a tenth of the vectors).
+    template <class Step>
+    double vector_loop(int count, Step &&step)
+    {
+      double sum = 0;
+      if (count < lanes)
+        {
+          for (int i = 0; i < count; ++i)
+            sum += step(i, true);
+          return sum;
+        }
+      const int full = count - count % lanes;
+#pragma omp simd reduction(+ : sum)
+      for (int i = 0; i < full; ++i)
+        sum += step(i, true);
+      if (full < count)
+        {
+          const int first = count - lanes;
+#pragma omp simd reduction(+ : sum)
+          for (int l = 0; l < lanes; ++l)
+            sum += step(first + l, first + l >= full);
         }
       return sum;
     }
@@ -89,18 +133,24 @@ namespace dsem
     const std::size_t n_rows = static_cast<std::size_t>(ny) * nz;
     const double *kn_table = k.normal_table().data();
     const double *ks_table = k.tangential_table().data();
+    const std::uint8_t *cell_codes = k.cell_codes().data();
+    const double *vol_table = k.volumetric_table().data();
+    const double inv_4L = 0.25 / L;
+    const std::size_t plane = static_cast<std::size_t>(nx) * ny;
     const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
     double *fx = f.x.data(), *fy = f.y.data(), *fz = f.z.data();
 
-#pragma omp parallel for schedule(static)
-    for (std::size_t s = 0; s < N; ++s)
-      fx[s] = fy[s] = fz[s] = 0.0;
-
     static thread_local RowBuffers buffers;
-    double W = for_each_row(ny, nz, [&](int j, int kz) -> double {
+    auto zero_row = [&](int j, int kz) {
       const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
+      std::fill(fx + row, fx + row + nx, 0.0);
+      std::fill(fy + row, fy + row + nx, 0.0);
+      std::fill(fz + row, fz + row + nx, 0.0);
+    };
+
+    // The bonds of row (j, kz) in every direction, one vector loop per direction.
+    auto row_bonds = [&](int j, int kz, std::size_t row, double *scratch) -> double {
       double energy = 0;
-      double *const scratch = buffers.get(5, nx);
       for (int d = 0; d < nd; ++d)
         {
           const auto &e = CubicLattice::directions()[d];
@@ -112,6 +162,9 @@ namespace dsem
           const double l0 = std::sqrt(X0 * X0 + X1 * X1 + X2 * X2);
           const double n0 = X0 / l0, n1 = X1 / l0, n2 = X2 / l0;
           const std::uint8_t *c = codes + d * N + row;
+          // The row's end codes are the only ones read from an interior row; they are not in a
+          // stream the hardware prefetches, and waiting for them cost a tenth of the bond time.
+          __builtin_prefetch(c + nx), __builtin_prefetch(c + nx + count - 1);
           const double *ax = ux + row, *ay = uy + row, *az = uz + row;
           const double *bx = ux + row + off, *by = uy + row + off, *bz = uz + row + off;
           double *const kn = scratch, *const ks = scratch + nx;
@@ -119,39 +172,43 @@ namespace dsem
           expand_codes(c, count, interior, kn_table, kn);
           if constexpr (classic)
             expand_codes(c, count, interior, ks_table, ks);
-          // Force on the first sphere of bond i (towards the second when stretched), energy.
-          auto bond = [&](int i, double &gx, double &gy, double &gz) -> double {
+          // Force on the first sphere of bond i (towards the second when stretched), energy;
+          // kn_i, ks_i: the bond's stiffness (0 for a lane that must add nothing).
+          auto bond = [&](int i, double kn_i, double ks_i, double &gx, double &gy, double &gz) -> double {
             const double dx = bx[i] - ax[i], dy = by[i] - ay[i], dz = bz[i] - az[i];
             if constexpr (classic)
               {
                 const double dn = n0 * dx + n1 * dy + n2 * dz;
                 const double tx = dx - dn * n0, ty = dy - dn * n1, tz = dz - dn * n2;
-                gx = kn[i] * dn * n0 + ks[i] * tx, gy = kn[i] * dn * n1 + ks[i] * ty, gz = kn[i] * dn * n2 + ks[i] * tz;
-                return 0.5 * (kn[i] * dn * dn + ks[i] * (tx * tx + ty * ty + tz * tz));
+                gx = kn_i * dn * n0 + ks_i * tx, gy = kn_i * dn * n1 + ks_i * ty, gz = kn_i * dn * n2 + ks_i * tz;
+                return 0.5 * (kn_i * dn * dn + ks_i * (tx * tx + ty * ty + tz * tz));
               }
             else
               {
+                (void)ks_i;
                 // elongation = (|X + du|^2 - l0^2) / (l + l0) without cancellation; one division
                 // serves both the elongation and the force scale kn elongation / l.
                 const double qx = X0 + dx, qy = X1 + dy, qz = X2 + dz;
                 const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
                 const double numerator = 2 * (X0 * dx + X1 * dy + X2 * dz) + dx * dx + dy * dy + dz * dz;
                 const double r = 1.0 / (length * (length + l0));
-                const double scale = kn[i] * numerator * r;
+                const double scale = kn_i * numerator * r;
                 const double elongation = numerator * length * r;
                 gx = scale * qx, gy = scale * qy, gz = scale * qz;
-                return 0.5 * kn[i] * elongation * elongation;
+                return 0.5 * kn_i * elongation * elongation;
               }
           };
           double *sx = fx + row, *sy = fy + row, *sz = fz + row;
           double *tx = fx + row + off, *ty = fy + row + off, *tz = fz + row + off;
           if (e[1] == 0 && e[2] == 0)
             {
-              // Bonds along the row: i and i + 1 both get written, so through a buffer.
+              // Bonds along the row: i and i + 1 both get written, so through a buffer (a lane
+              // done twice writes the same values again; only its energy is dropped).
               double *gx = scratch + 2 * nx, *gy = gx + nx, *gz = gy + nx;
-#pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
-                energy += bond(i, gx[i], gy[i], gz[i]);
+              energy += vector_loop(count, [&](int i, bool live) -> double {
+                const double w = bond(i, kn[i], classic ? ks[i] : 0.0, gx[i], gy[i], gz[i]);
+                return live ? w : 0.0;
+              });
 #pragma omp simd
               for (int i = 0; i < count; ++i)
                 sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
@@ -160,152 +217,151 @@ namespace dsem
                 tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
             }
           else
-            {
-#pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
-                {
-                  double gx, gy, gz;
-                  energy += bond(i, gx, gy, gz);
-                  sx[i] += gx, sy[i] += gy, sz[i] += gz;
-                  tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
-                }
-            }
+            energy += vector_loop(count, [&](int i, bool live) -> double {
+              double gx, gy, gz;
+              const double w = bond(i, live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz);
+              sx[i] += gx, sy[i] += gy, sz[i] += gz;
+              tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
+              return w;
+            });
         }
       return energy;
-    });
+    };
 
-    if constexpr (volumetric || tangential)
-      {
-        const std::uint8_t *cell_codes = k.cell_codes().data();
-        const double *vol_table = k.volumetric_table().data();
-        const double inv_4L = 0.25 / L;
-        const std::size_t plane = static_cast<std::size_t>(nx) * ny;
-        W += for_each_row(ny - 1, nz - 1, [&](int j, int kz) -> double {
-          const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
-          const int count = nx - 1;
-          // Corner (a): offset (a & 1) along x, then y (a >> 1 & 1) and z (a >> 2 & 1).
-          const std::size_t yz[4] = {row, row + nx, row + plane, row + plane + nx};
-          // Per cell, the forces on its x-lower and x-upper corners of each (y, z) pair.
-          double *g = buffers.get(25, nx);
-          double energy = 0;
-          if constexpr (!tangential)
+    // The cells whose x-lower, y-lower, z-lower corners are in row (j, kz) (j < ny - 1, kz < nz - 1).
+    auto row_cells = [&](std::size_t row, double *g) -> double {
+      const int count = nx - 1;
+      // Corner (a): offset (a & 1) along x, then y (a >> 1 & 1) and z (a >> 2 & 1).
+      const std::size_t yz[4] = {row, row + nx, row + plane, row + plane + nx};
+      // g: per cell, the forces on its x-lower and x-upper corners of each (y, z) pair.
+      double energy = 0;
+      if constexpr (!tangential)
+        {
+          // Volumetric cells written out so that the loop vectorises: G from the corner
+          // sums, theta = det(I + G) - 1 without cancellation, P = K theta cof(I + G). The
+          // first loop leaves per cell the 9 coefficients c_iJ = K theta cof(F)_iJ / (4 L) in
+          // a buffer, cell i at index i + 1 of each of its 9 rows (zero at 0 and nx); the second
+          // adds to each sphere the forces of the two cells of the row it is a corner of (x-lower
+          // corner of cell i, x-upper corner of cell i - 1), so that each force is written once
+          // (the x-upper corners through a buffer and a second pass cost a sixth of the cells).
+          const std::size_t stride = nx + 1;
+          double *const modulus = g + 9 * stride;
+          expand_codes(cell_codes + row, count, k.row_interior_cell_codes()[row / nx], vol_table, modulus);
+          // Rows of the 8 corners (lower in x; the upper corner of cell i is i + 1), as plain
+          // pointers so that the loop keeps them in registers.
+          const double *x0 = ux + yz[0], *x2 = ux + yz[1], *x4 = ux + yz[2], *x6 = ux + yz[3];
+          const double *y0 = uy + yz[0], *y2 = uy + yz[1], *y4 = uy + yz[2], *y6 = uy + yz[3];
+          const double *z0 = uz + yz[0], *z2 = uz + yz[1], *z4 = uz + yz[2], *z6 = uz + yz[3];
+          double *const C[9] = {g,          g + stride,     g + 2 * stride, g + 3 * stride, g + 4 * stride,
+                                g + 5 * stride, g + 6 * stride, g + 7 * stride, g + 8 * stride};
+          for (double *c : C)
+            c[0] = c[nx] = 0.0;
+          // (i is passed, not captured: a captured loop index keeps the loop scalar.) A lane that
+          // must add nothing has a zero modulus and keeps the buffer's value.
+          // (always_inline: GCC otherwise calls the large body once per cell, unvectorised.)
+          energy += vector_loop(count, [&](int i, bool live) __attribute__((always_inline)) -> double {
+            // G[c][J] = sum over corners of u_c s_J / (4 L).
+            auto gradient = [inv_4L](int i, const double *r0, const double *r2, const double *r4, const double *r6,
+                                     double &g0, double &g1, double &g2) {
+              const double u0 = r0[i], u1 = r0[i + 1], u2 = r2[i], u3 = r2[i + 1], u4 = r4[i], u5 = r4[i + 1],
+                           u6 = r6[i], u7 = r6[i + 1];
+              g0 = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
+              g1 = (u2 + u3 + u6 + u7 - u0 - u1 - u4 - u5) * inv_4L;
+              g2 = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
+            };
+            double G00, G01, G02, G10, G11, G12, G20, G21, G22;
+            gradient(i, x0, x2, x4, x6, G00, G01, G02);
+            gradient(i, y0, y2, y4, y6, G10, G11, G12);
+            gradient(i, z0, z2, z4, z6, G20, G21, G22);
+            const double trace = G00 + G11 + G22;
+            const double trace_square = G00 * G00 + G11 * G11 + G22 * G22 + 2 * (G01 * G10 + G02 * G20 + G12 * G21);
+            const double det =
+              G00 * (G11 * G22 - G12 * G21) - G01 * (G10 * G22 - G12 * G20) + G02 * (G10 * G21 - G11 * G20);
+            const double theta = trace + 0.5 * (trace * trace - trace_square) + det;
+            const double F00 = 1 + G00, F11 = 1 + G11, F22 = 1 + G22;
+            const double K = live ? modulus[i] : 0.0;
+            const double scale = K * theta * inv_4L;
+            // The force on corner a is -(c_i . s_a).
+            const double c[9] = {scale * (F11 * F22 - G12 * G21), scale * (G12 * G20 - G10 * F22),
+                                 scale * (G10 * G21 - F11 * G20), scale * (G02 * G21 - G01 * F22),
+                                 scale * (F00 * F22 - G02 * G20), scale * (G01 * G20 - F00 * G21),
+                                 scale * (G01 * G12 - G02 * F11), scale * (G02 * G10 - F00 * G12),
+                                 scale * (F00 * F11 - G01 * G10)};
+            for (int m = 0; m < 9; ++m)
+              C[m][i + 1] = live ? c[m] : C[m][i + 1];
+            return 0.5 * K * theta * theta;
+          });
+          // Sphere i of the y, z pairs 0 (row), 1 (+y), 2 (+z), 3 (+y +z): x-lower corner 0, 2, 4,
+          // 6 of cell i (coefficients a, b, e of a component at i + 1) and x-upper corner 1, 3,
+          // 5, 7 of cell i - 1 (at i).
+          double *const f0[3] = {fx + yz[0], fy + yz[0], fz + yz[0]}, *const f2[3] = {fx + yz[1], fy + yz[1], fz + yz[1]};
+          double *const f4[3] = {fx + yz[2], fy + yz[2], fz + yz[2]}, *const f6[3] = {fx + yz[3], fy + yz[3], fz + yz[3]};
+          for (int comp = 0; comp < 3; ++comp)
             {
-              // Volumetric cells written out so that the loop vectorises: G from the corner
-              // sums, theta = det(I + G) - 1 without cancellation, P = K theta cof(I + G).
-              // Buffer layout: corner a, component c at g[(3 a + c) nx + i].
-              double *const modulus = g + 24 * nx;
-              expand_codes(cell_codes + row, count, k.row_interior_cell_codes()[row / nx], vol_table, modulus);
-              // Rows of the 8 corners (lower in x; the upper corner of cell i is i + 1) and
-              // their forces, as plain pointers so that the loop keeps them in registers.
-              const double *x0 = ux + yz[0], *x2 = ux + yz[1], *x4 = ux + yz[2], *x6 = ux + yz[3];
-              const double *y0 = uy + yz[0], *y2 = uy + yz[1], *y4 = uy + yz[2], *y6 = uy + yz[3];
-              const double *z0 = uz + yz[0], *z2 = uz + yz[1], *z4 = uz + yz[2], *z6 = uz + yz[3];
-              double *fx0 = fx + yz[0], *fx2 = fx + yz[1], *fx4 = fx + yz[2], *fx6 = fx + yz[3];
-              double *fy0 = fy + yz[0], *fy2 = fy + yz[1], *fy4 = fy + yz[2], *fy6 = fy + yz[3];
-              double *fz0 = fz + yz[0], *fz2 = fz + yz[1], *fz4 = fz + yz[2], *fz6 = fz + yz[3];
-              double *const gx1 = g + 3 * nx, *const gx3 = g + 9 * nx, *const gx5 = g + 15 * nx, *const gx7 = g + 21 * nx;
-              double *const gy1 = gx1 + nx, *const gy3 = gx3 + nx, *const gy5 = gx5 + nx, *const gy7 = gx7 + nx;
-              double *const gz1 = gy1 + nx, *const gz3 = gy3 + nx, *const gz5 = gy5 + nx, *const gz7 = gy7 + nx;
-#pragma omp simd reduction(+ : energy)
-              for (int i = 0; i < count; ++i)
-                {
-                    // G[c][J] = sum over corners of u_c s_J / (4 L).
-                    // (i is passed, not captured: a captured loop index keeps the loop scalar.)
-                    auto gradient = [inv_4L](int i, const double *r0, const double *r2, const double *r4,
-                                             const double *r6, double &g0, double &g1, double &g2) {
-                      const double u0 = r0[i], u1 = r0[i + 1], u2 = r2[i], u3 = r2[i + 1], u4 = r4[i], u5 = r4[i + 1],
-                                   u6 = r6[i], u7 = r6[i + 1];
-                      g0 = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
-                      g1 = (u2 + u3 + u6 + u7 - u0 - u1 - u4 - u5) * inv_4L;
-                      g2 = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
-                    };
-                    double G00, G01, G02, G10, G11, G12, G20, G21, G22;
-                    gradient(i, x0, x2, x4, x6, G00, G01, G02);
-                    gradient(i, y0, y2, y4, y6, G10, G11, G12);
-                    gradient(i, z0, z2, z4, z6, G20, G21, G22);
-                    const double trace = G00 + G11 + G22;
-                    const double trace_square =
-                      G00 * G00 + G11 * G11 + G22 * G22 + 2 * (G01 * G10 + G02 * G20 + G12 * G21);
-                    const double det = G00 * (G11 * G22 - G12 * G21) - G01 * (G10 * G22 - G12 * G20) +
-                                       G02 * (G10 * G21 - G11 * G20);
-                    const double theta = trace + 0.5 * (trace * trace - trace_square) + det;
-                    const double F00 = 1 + G00, F11 = 1 + G11, F22 = 1 + G22;
-                    const double scale = modulus[i] * theta * inv_4L;
-                    // c_iJ = K theta cof(F)_iJ / (4 L); the force on corner a is -(c_i . s_a).
-                    const double c00 = scale * (F11 * F22 - G12 * G21), c01 = scale * (G12 * G20 - G10 * F22),
-                                 c02 = scale * (G10 * G21 - F11 * G20);
-                    const double c10 = scale * (G02 * G21 - G01 * F22), c11 = scale * (F00 * F22 - G02 * G20),
-                                 c12 = scale * (G01 * G20 - F00 * G21);
-                    const double c20 = scale * (G01 * G12 - G02 * F11), c21 = scale * (G02 * G10 - F00 * G12),
-                                 c22 = scale * (F00 * F11 - G01 * G10);
-                    energy += 0.5 * modulus[i] * theta * theta;
-                    // x-lower corners (a even) are written directly (no other cell of this row
-                    // writes sphere i there); x-upper corners go through the buffer.
-                    auto corners = [](int i, double a, double b, double e, double *f0, double *f2, double *f4,
-                                      double *f6, double *g1, double *g3, double *g5, double *g7) {
-                      f0[i] += a + b + e;
-                      f2[i] += a - b + e;
-                      f4[i] += a + b - e;
-                      f6[i] += a - b - e;
-                      g1[i] = -a + b + e;
-                      g3[i] = -a - b + e;
-                      g5[i] = -a + b - e;
-                      g7[i] = -a - b - e;
-                    };
-                    corners(i, c00, c01, c02, fx0, fx2, fx4, fx6, gx1, gx3, gx5, gx7);
-                    corners(i, c10, c11, c12, fy0, fy2, fy4, fy6, gy1, gy3, gy5, gy7);
-                    corners(i, c20, c21, c22, fz0, fz2, fz4, fz6, gz1, gz3, gz5, gz7);
-                  }
-              for (int pair = 0; pair < 4; ++pair)
-                {
-                  const double *upper = g + (3 * (2 * pair + 1)) * nx;
-                  double *rx = fx + yz[pair], *ry = fy + yz[pair], *rz = fz + yz[pair];
+              const double *A = C[3 * comp], *B = C[3 * comp + 1], *E = C[3 * comp + 2];
+              double *r0 = f0[comp], *r2 = f2[comp], *r4 = f4[comp], *r6 = f6[comp];
 #pragma omp simd
-                  for (int i = 0; i < count; ++i)
-                    rx[i + 1] += upper[i], ry[i + 1] += upper[nx + i], rz[i + 1] += upper[2 * nx + i];
+              for (int i = 0; i < nx; ++i)
+                {
+                  const double a = A[i + 1], b = B[i + 1], e = E[i + 1], ap = A[i], bp = B[i], ep = E[i];
+                  r0[i] += (a + b + e) + (-ap + bp + ep);
+                  r2[i] += (a - b + e) + (-ap - bp + ep);
+                  r4[i] += (a + b - e) + (-ap + bp - ep);
+                  r6[i] += (a - b - e) + (-ap - bp - ep);
                 }
-              return energy;
-            }
-          else
-            for (int i = 0; i < count; ++i)
-              {
-                const double K = vol_table[cell_codes[row + i]];
-                double uc[8][3];
-                for (int a = 0; a < 8; ++a)
-                  {
-                    const std::size_t q = yz[a >> 1] + i + (a & 1);
-                    uc[a][0] = ux[q], uc[a][1] = uy[q], uc[a][2] = uz[q];
-                  }
-                const CellTerms::Matrix G = CellTerms::displacement_gradient(uc, inv_4L);
-                CellTerms::Matrix P{};
-                if constexpr (volumetric)
-                  energy += CellTerms::add_volumetric(G, K, P);
-                energy += CellTerms::add_tangential(G, k.cell_tangential(row + i), P);
-                for (int a = 0; a < 8; ++a)
-                  {
-                    const double s0 = (a & 1) ? inv_4L : -inv_4L, s1 = ((a >> 1) & 1) ? inv_4L : -inv_4L,
-                                 s2 = ((a >> 2) & 1) ? inv_4L : -inv_4L;
-                    double *slot = g + (3 * a) * nx;
-                    slot[i] = -(P[0][0] * s0 + P[0][1] * s1 + P[0][2] * s2);
-                    slot[nx + i] = -(P[1][0] * s0 + P[1][1] * s1 + P[1][2] * s2);
-                    slot[2 * nx + i] = -(P[2][0] * s0 + P[2][1] * s1 + P[2][2] * s2);
-                  }
-              }
-          for (int pair = 0; pair < 4; ++pair)
-            {
-              const double *lower = g + (3 * (2 * pair)) * nx, *upper = g + (3 * (2 * pair + 1)) * nx;
-              double *rx = fx + yz[pair], *ry = fy + yz[pair], *rz = fz + yz[pair];
-#pragma omp simd
-              for (int i = 0; i < count; ++i)
-                rx[i] += lower[i], ry[i] += lower[nx + i], rz[i] += lower[2 * nx + i];
-#pragma omp simd
-              for (int i = 0; i < count; ++i)
-                rx[i + 1] += upper[i], ry[i + 1] += upper[nx + i], rz[i + 1] += upper[2 * nx + i];
             }
           return energy;
-        });
-      }
-    return W;
+        }
+      else
+        for (int i = 0; i < count; ++i)
+          {
+            const double K = vol_table[cell_codes[row + i]];
+            double uc[8][3];
+            for (int a = 0; a < 8; ++a)
+              {
+                const std::size_t q = yz[a >> 1] + i + (a & 1);
+                uc[a][0] = ux[q], uc[a][1] = uy[q], uc[a][2] = uz[q];
+              }
+            const CellTerms::Matrix G = CellTerms::displacement_gradient(uc, inv_4L);
+            CellTerms::Matrix P{};
+            if constexpr (volumetric)
+              energy += CellTerms::add_volumetric(G, K, P);
+            energy += CellTerms::add_tangential(G, k.cell_tangential(row + i), P);
+            for (int a = 0; a < 8; ++a)
+              {
+                const double s0 = (a & 1) ? inv_4L : -inv_4L, s1 = ((a >> 1) & 1) ? inv_4L : -inv_4L,
+                             s2 = ((a >> 2) & 1) ? inv_4L : -inv_4L;
+                double *slot = g + (3 * a) * nx;
+                slot[i] = -(P[0][0] * s0 + P[0][1] * s1 + P[0][2] * s2);
+                slot[nx + i] = -(P[1][0] * s0 + P[1][1] * s1 + P[1][2] * s2);
+                slot[2 * nx + i] = -(P[2][0] * s0 + P[2][1] * s1 + P[2][2] * s2);
+              }
+          }
+      for (int pair = 0; pair < 4; ++pair)
+        {
+          const double *lower = g + (3 * (2 * pair)) * nx, *upper = g + (3 * (2 * pair + 1)) * nx;
+          double *rx = fx + yz[pair], *ry = fy + yz[pair], *rz = fz + yz[pair];
+#pragma omp simd
+          for (int i = 0; i < count; ++i)
+            rx[i] += lower[i], ry[i] += lower[nx + i], rz[i] += lower[2 * nx + i];
+#pragma omp simd
+          for (int i = 0; i < count; ++i)
+            rx[i + 1] += upper[i], ry[i + 1] += upper[nx + i], rz[i + 1] += upper[2 * nx + i];
+        }
+      return energy;
+    };
+
+    // One pass over the rows: a row's bonds and then its cells, while the rows they read and
+    // write are still in cache (the cells as a second pass re-streamed u and f).
+    return for_each_row(ny, nz, zero_row, [&](int j, int kz) -> double {
+      const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
+      double *const scratch = buffers.get(25, nx);
+      double energy = row_bonds(j, kz, row, scratch);
+      if constexpr (volumetric || tangential)
+        if (j < ny - 1 && kz < nz - 1)
+          energy += row_cells(row, scratch);
+      return energy;
+    });
   }
 
   template double ElasticRowKernel::compute<true, false, false>(const LatticeStiffness &, const VectorField &, VectorField &);

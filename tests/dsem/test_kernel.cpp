@@ -174,7 +174,9 @@ TEST(Objectivity, ClassicModelResistsRigidRotations)
 
 TEST(InternalForce, RowKernelMatchesThePlainLoop)
 {
-  // Every elastic variant, thin and cracked lattices, one and two threads.
+  // Every elastic variant, thin and cracked lattices, one and two threads (two-plane slabs, an odd
+  // number of slabs), rows longer than a vector with a partial last vector. The force field is
+  // filled with garbage first: the kernel zeroes each row itself before its first write.
   struct Case
   {
     std::array<int, 3> n;
@@ -186,7 +188,9 @@ TEST(InternalForce, RowKernelMatchesThePlainLoop)
                         Case{{{2, 9, 3}}, StiffnessModel::objective, 0.2, false},
                         Case{{{11, 3, 2}}, StiffnessModel::classic, 0.2, false},
                         Case{{{9, 8, 6}}, StiffnessModel::objective, 0.25, true},
-                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.45, true}})
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.45, true},
+                        Case{{{12, 5, 7}}, StiffnessModel::objective, 0.3, false},
+                        Case{{{13, 6, 5}}, StiffnessModel::classic, 0.25, false}})
     {
       const double L = 1e-3;
       CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
@@ -209,7 +213,7 @@ TEST(InternalForce, RowKernelMatchesThePlainLoop)
       for (int threads : {1, 2})
         {
           omp_set_num_threads(threads);
-          VectorField f_row(lattice.n_spheres());
+          VectorField f_row = random_field(lattice.n_spheres(), 1e30, 5);
           const double W_row = row.compute(u, f_row);
           EXPECT_NEAR(W_row, W_plain, 1e-12 * W_plain);
           double scale = 0, worst = 0;
