@@ -94,6 +94,40 @@ namespace dsem
       return sum;
     }
 
+    // Force (gx, gy, gz) on the first sphere of a bond along X (length l0, unit vector n) with
+    // displacement difference du = (dx, dy, dz) (towards the second sphere when stretched);
+    // returns twice the energy (the caller halves the row's sum, exactly: one multiplication per
+    // bond less). kn, ks: the bond's stiffness (0 for a lane that must add nothing).
+    template <bool classic>
+    __attribute__((always_inline)) inline double bond_law(double dx, double dy, double dz, const double X[3],
+                                                          double l0, const double n[3], double kn, double ks,
+                                                          double &gx, double &gy, double &gz)
+    {
+      if constexpr (classic)
+        {
+          (void)X, (void)l0;
+          const double dn = n[0] * dx + n[1] * dy + n[2] * dz;
+          const double tx = dx - dn * n[0], ty = dy - dn * n[1], tz = dz - dn * n[2];
+          gx = kn * dn * n[0] + ks * tx, gy = kn * dn * n[1] + ks * ty, gz = kn * dn * n[2] + ks * tz;
+          return kn * dn * dn + ks * (tx * tx + ty * ty + tz * tz);
+        }
+      else
+        {
+          (void)n, (void)ks;
+          // elongation = (|X + du|^2 - l0^2) / (l + l0) without cancellation, the numerator as
+          // du . (X + q) = 2 X . du + du . du (three multiplications instead of six: the loop is
+          // bound by the multiply pipes); one division serves both the elongation and the force
+          // scale kn elongation / l.
+          const double qx = X[0] + dx, qy = X[1] + dy, qz = X[2] + dz;
+          const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
+          const double numerator = dx * (X[0] + qx) + dy * (X[1] + qy) + dz * (X[2] + qz);
+          const double nr = numerator / (length * (length + l0));
+          const double scale = kn * nr, elongation = nr * length;
+          gx = scale * qx, gy = scale * qy, gz = scale * qz;
+          return kn * elongation * elongation;
+        }
+    }
+
     // Expands a row's one-byte stiffness codes into values, because a lookup through a code does
     // not vectorise. Most rows hold one code except at their two ends (x faces): `interior` is
     // that code (LatticeStiffness::row_interior_bond_codes), or 0.
@@ -148,84 +182,117 @@ namespace dsem
       std::fill(fz + row, fz + row + nx, 0.0);
     };
 
-    // The bonds of row (j, kz) in every direction, one vector loop per direction.
+    // A row's bonds in one direction: count, neighbour offset, geometry, expanded stiffness.
+    struct Direction
+    {
+      int count = 0;
+      std::ptrdiff_t off = 0;
+      double X[3] = {0, 0, 0}, l0 = 0, n[3] = {0, 0, 0};
+      double *kn = nullptr, *ks = nullptr;
+    };
+    auto direction = [&](int d, std::size_t row, double *kn, double *ks) {
+      Direction D;
+      const auto &e = CubicLattice::directions()[d];
+      D.count = nx - e[0], D.off = lattice.offset(d);
+      for (int c = 0; c < 3; ++c)
+        D.X[c] = L * e[c];
+      D.l0 = std::sqrt(D.X[0] * D.X[0] + D.X[1] * D.X[1] + D.X[2] * D.X[2]);
+      for (int c = 0; c < 3; ++c)
+        D.n[c] = D.X[c] / D.l0;
+      const std::uint8_t *c = codes + d * N + row;
+      // The row's end codes are the only ones read from an interior row; they are not in a
+      // stream the hardware prefetches, and waiting for them cost a tenth of the bond time.
+      __builtin_prefetch(c + nx), __builtin_prefetch(c + nx + D.count - 1);
+      const std::uint8_t interior = row_codes[d * n_rows + row / nx];
+      D.kn = kn, D.ks = ks;
+      expand_codes(c, D.count, interior, kn_table, kn);
+      if constexpr (classic)
+        expand_codes(c, D.count, interior, ks_table, ks);
+      return D;
+    };
+    // The bonds of row (j, kz): along the row through a buffer; the others two directions with
+    // the same x component (so the same count) and different target rows to a loop, so that the
+    // own sphere's force is written once for both.
     auto row_bonds = [&](int j, int kz, std::size_t row, double *scratch) -> double {
       double energy = 0;
+      const double *ax = ux + row, *ay = uy + row, *az = uz + row;
+      double *sx = fx + row, *sy = fy + row, *sz = fz + row;
+      // Directions not along the row waiting for a partner, by x component.
+      int waiting[2] = {-1, -1};
       for (int d = 0; d < nd; ++d)
         {
           const auto &e = CubicLattice::directions()[d];
           if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz)
             continue;
-          const int count = nx - e[0];
-          const std::ptrdiff_t off = lattice.offset(d);
-          const double X0 = L * e[0], X1 = L * e[1], X2 = L * e[2];
-          const double l0 = std::sqrt(X0 * X0 + X1 * X1 + X2 * X2);
-          const double n0 = X0 / l0, n1 = X1 / l0, n2 = X2 / l0;
-          const std::uint8_t *c = codes + d * N + row;
-          // The row's end codes are the only ones read from an interior row; they are not in a
-          // stream the hardware prefetches, and waiting for them cost a tenth of the bond time.
-          __builtin_prefetch(c + nx), __builtin_prefetch(c + nx + count - 1);
-          const double *ax = ux + row, *ay = uy + row, *az = uz + row;
-          const double *bx = ux + row + off, *by = uy + row + off, *bz = uz + row + off;
-          double *const kn = scratch, *const ks = scratch + nx;
-          const std::uint8_t interior = row_codes[d * n_rows + row / nx];
-          expand_codes(c, count, interior, kn_table, kn);
-          if constexpr (classic)
-            expand_codes(c, count, interior, ks_table, ks);
-          // Force on the first sphere of bond i (towards the second when stretched), energy;
-          // kn_i, ks_i: the bond's stiffness (0 for a lane that must add nothing).
-          auto bond = [&](int i, double kn_i, double ks_i, double &gx, double &gy, double &gz) -> double {
-            const double dx = bx[i] - ax[i], dy = by[i] - ay[i], dz = bz[i] - az[i];
-            if constexpr (classic)
-              {
-                const double dn = n0 * dx + n1 * dy + n2 * dz;
-                const double tx = dx - dn * n0, ty = dy - dn * n1, tz = dz - dn * n2;
-                gx = kn_i * dn * n0 + ks_i * tx, gy = kn_i * dn * n1 + ks_i * ty, gz = kn_i * dn * n2 + ks_i * tz;
-                return 0.5 * (kn_i * dn * dn + ks_i * (tx * tx + ty * ty + tz * tz));
-              }
-            else
-              {
-                (void)ks_i;
-                // elongation = (|X + du|^2 - l0^2) / (l + l0) without cancellation; one division
-                // serves both the elongation and the force scale kn elongation / l.
-                const double qx = X0 + dx, qy = X1 + dy, qz = X2 + dz;
-                const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
-                const double numerator = 2 * (X0 * dx + X1 * dy + X2 * dz) + dx * dx + dy * dy + dz * dz;
-                const double r = 1.0 / (length * (length + l0));
-                const double scale = kn_i * numerator * r;
-                const double elongation = numerator * length * r;
-                gx = scale * qx, gy = scale * qy, gz = scale * qz;
-                return 0.5 * kn_i * elongation * elongation;
-              }
-          };
-          double *sx = fx + row, *sy = fy + row, *sz = fz + row;
-          double *tx = fx + row + off, *ty = fy + row + off, *tz = fz + row + off;
           if (e[1] == 0 && e[2] == 0)
             {
               // Bonds along the row: i and i + 1 both get written, so through a buffer (a lane
               // done twice writes the same values again; only its energy is dropped).
-              double *gx = scratch + 2 * nx, *gy = gx + nx, *gz = gy + nx;
-              energy += vector_loop(count, [&](int i, bool live) -> double {
-                const double w = bond(i, kn[i], classic ? ks[i] : 0.0, gx[i], gy[i], gz[i]);
+              const Direction D = direction(d, row, scratch, scratch + nx);
+              const double *kn = D.kn, *ks = D.ks, *bx = ax + D.off, *by = ay + D.off, *bz = az + D.off;
+              const double X[3] = {D.X[0], D.X[1], D.X[2]}, n[3] = {D.n[0], D.n[1], D.n[2]}, l0 = D.l0;
+              double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx;
+              energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
+                const double w = bond_law<classic>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
+                                                   classic ? ks[i] : 0.0, gx[i], gy[i], gz[i]);
                 return live ? w : 0.0;
               });
+              double *tx = sx + D.off, *ty = sy + D.off, *tz = sz + D.off;
 #pragma omp simd
-              for (int i = 0; i < count; ++i)
+              for (int i = 0; i < D.count; ++i)
                 sx[i] += gx[i], sy[i] += gy[i], sz[i] += gz[i];
 #pragma omp simd
-              for (int i = 0; i < count; ++i)
+              for (int i = 0; i < D.count; ++i)
                 tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
+              continue;
             }
-          else
-            energy += vector_loop(count, [&](int i, bool live) -> double {
+          int &partner = waiting[e[0]];
+          if (partner < 0)
+            {
+              partner = d;
+              continue;
+            }
+          const Direction A = direction(partner, row, scratch, scratch + nx);
+          const Direction B = direction(d, row, scratch + 2 * nx, scratch + 3 * nx);
+          partner = -1;
+          const double *knA = A.kn, *ksA = A.ks, *knB = B.kn, *ksB = B.ks;
+          const double *bxA = ax + A.off, *byA = ay + A.off, *bzA = az + A.off;
+          const double *bxB = ax + B.off, *byB = ay + B.off, *bzB = az + B.off;
+          double *txA = sx + A.off, *tyA = sy + A.off, *tzA = sz + A.off;
+          double *txB = sx + B.off, *tyB = sy + B.off, *tzB = sz + B.off;
+          const double XA[3] = {A.X[0], A.X[1], A.X[2]}, nA[3] = {A.n[0], A.n[1], A.n[2]}, l0A = A.l0;
+          const double XB[3] = {B.X[0], B.X[1], B.X[2]}, nB[3] = {B.n[0], B.n[1], B.n[2]}, l0B = B.l0;
+          energy += vector_loop(A.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
+            double gxA, gyA, gzA, gxB, gyB, gzB;
+            const double ax_i = ax[i], ay_i = ay[i], az_i = az[i];
+            const double w = bond_law<classic>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA,
+                                               live ? knA[i] : 0.0, classic && live ? ksA[i] : 0.0, gxA, gyA, gzA) +
+                             bond_law<classic>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB,
+                                               live ? knB[i] : 0.0, classic && live ? ksB[i] : 0.0, gxB, gyB, gzB);
+            sx[i] += gxA + gxB, sy[i] += gyA + gyB, sz[i] += gzA + gzB;
+            txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
+            txB[i] -= gxB, tyB[i] -= gyB, tzB[i] -= gzB;
+            return w;
+          });
+        }
+      // A direction left without a partner (rows on the y and z faces).
+      for (int partner : waiting)
+        if (partner >= 0)
+          {
+            const Direction D = direction(partner, row, scratch, scratch + nx);
+            const double *kn = D.kn, *ks = D.ks, *bx = ax + D.off, *by = ay + D.off, *bz = az + D.off;
+            double *tx = sx + D.off, *ty = sy + D.off, *tz = sz + D.off;
+            const double X[3] = {D.X[0], D.X[1], D.X[2]}, n[3] = {D.n[0], D.n[1], D.n[2]}, l0 = D.l0;
+            energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
               double gx, gy, gz;
-              const double w = bond(i, live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz);
+              const double w = bond_law<classic>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
+                                                 live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz);
               sx[i] += gx, sy[i] += gy, sz[i] += gz;
               tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
               return w;
             });
-        }
-      return energy;
+          }
+      return 0.5 * energy;
     };
 
     // The cells whose x-lower, y-lower, z-lower corners are in row (j, kz) (j < ny - 1, kz < nz - 1).
