@@ -332,9 +332,11 @@ namespace dsem
                                      double &g0, double &g1, double &g2) {
               const double u0 = r0[i], u1 = r0[i + 1], u2 = r2[i], u3 = r2[i + 1], u4 = r4[i], u5 = r4[i + 1],
                            u6 = r6[i], u7 = r6[i + 1];
-              g0 = (u1 + u3 + u5 + u7 - u0 - u2 - u4 - u6) * inv_4L;
-              g1 = (u2 + u3 + u6 + u7 - u0 - u1 - u4 - u5) * inv_4L;
-              g2 = (u4 + u5 + u6 + u7 - u0 - u1 - u2 - u3) * inv_4L;
+              // From the x differences and the x pair sums: 17 additions instead of 21.
+              const double s01 = u0 + u1, s23 = u2 + u3, s45 = u4 + u5, s67 = u6 + u7;
+              g0 = ((u1 - u0) + (u3 - u2) + ((u5 - u4) + (u7 - u6))) * inv_4L;
+              g1 = ((s23 - s01) + (s67 - s45)) * inv_4L;
+              g2 = ((s45 - s01) + (s67 - s23)) * inv_4L;
             };
             double G00, G01, G02, G10, G11, G12, G20, G21, G22;
             gradient(i, x0, x2, x4, x6, G00, G01, G02);
