@@ -23,11 +23,11 @@ namespace dsemfem
     // plus volumetric cells) moves and computes per sphere, counted from the source
     // (docs/performance.md has the derivation). Per bond and per cell; the lattice has about
     // 9 bonds and 1 cell per sphere.
-    static constexpr double flops_per_bond = 42, sqrt_per_bond = 1, div_per_bond = 1;
-    static constexpr double flops_per_cell = 222;
+    static constexpr double flops_per_bond = 35, sqrt_per_bond = 1, div_per_bond = 1;
+    static constexpr double flops_per_cell = 210;
     static constexpr double integrator_flops_per_sphere = 60;
-    // Drift (u read/write, v read) 72, zeroing f 24, forces (u 24, f read/write 48, 9 + 1 code
+    // Drift (u read/write, v read) 72, forces (u 24, f read/write 48 with its zeroing, 9 + 1 code
     // bytes) 82, kick (f 24, m 8, 1/m 8, 3 flags, v read/write 48) 91.
-    static constexpr double bytes_per_sphere_step = 269;
+    static constexpr double bytes_per_sphere_step = 245;
   };
 } // namespace dsemfem
