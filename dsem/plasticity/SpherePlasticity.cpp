@@ -169,35 +169,51 @@ namespace dsem
       }
   }
 
-  SpherePlasticity::Outcome SpherePlasticity::return_map(const VectorField &u, const std::vector<double> &conjugate,
-                                                         const LatticeState &committed, LatticeState &trial) const
+  std::size_t SpherePlasticity::return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial) const
   {
     const std::size_t n = lattice_.n_spheres();
     std::vector<double> strain;
     strains(u, strain);
     trial.plastic_strain = committed.plastic_strain;
     trial.equivalent_plastic_strain = committed.equivalent_plastic_strain;
-    Outcome outcome;
+    std::size_t n_flowing = 0;
     for (std::size_t s = 0; s < n; ++s)
       {
-        J2ReturnMapping::Symmetric e, p_old, p_new, sigma, dp, lattice_stress;
+        J2ReturnMapping::Symmetric e, p_old, p_new, sigma;
         for (int c = 0; c < 6; ++c)
           e[c] = strain[6 * s + c], p_old[c] = committed.plastic_strain[6 * s + c];
         double alpha = 0;
         if (law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma) == 0)
           continue;
         for (int c = 0; c < 6; ++c)
-          dp[c] = p_new[c] - p_old[c], lattice_stress[c] = conjugate[6 * s + c];
-        if (J2ReturnMapping::contract(lattice_stress, dp) < 0)
+          trial.plastic_strain[6 * s + c] = p_new[c];
+        trial.equivalent_plastic_strain[s] = alpha;
+        ++n_flowing;
+      }
+    return n_flowing;
+  }
+
+  std::size_t SpherePlasticity::refuse_energy_raising_flow(const std::vector<double> &conjugate,
+                                                           const LatticeState &committed, LatticeState &trial) const
+  {
+    std::size_t n_flowing = 0;
+    for (std::size_t s = 0; s < lattice_.n_spheres(); ++s)
+      {
+        if (trial.equivalent_plastic_strain[s] == committed.equivalent_plastic_strain[s])
+          continue;
+        J2ReturnMapping::Symmetric dp, lattice_stress;
+        for (int c = 0; c < 6; ++c)
+          dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c],
+          lattice_stress[c] = conjugate[6 * s + c];
+        if (J2ReturnMapping::contract(lattice_stress, dp) >= 0)
           {
-            ++outcome.n_refused;
+            ++n_flowing;
             continue;
           }
         for (int c = 0; c < 6; ++c)
-          trial.plastic_strain[6 * s + c] = p_new[c];
-        trial.equivalent_plastic_strain[s] = alpha;
-        ++outcome.n_flowing;
+          trial.plastic_strain[6 * s + c] = committed.plastic_strain[6 * s + c];
+        trial.equivalent_plastic_strain[s] = committed.equivalent_plastic_strain[s];
       }
-    return outcome;
+    return n_flowing;
   }
 } // namespace dsem

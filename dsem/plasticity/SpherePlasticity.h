@@ -45,14 +45,13 @@ namespace dsem
     void strains(const VectorField &u, std::vector<double> &strain) const;
 
     // Return mapping of every sphere from the committed state; writes the plastic strains of
-    // the trial state. conjugate: -dW/de_p of the lattice at u and the committed plastic strains
-    // (6 per sphere); flow against it is refused. Returns the number of spheres that flowed.
-    struct Outcome
-    {
-      std::size_t n_flowing = 0, n_refused = 0;
-    };
-    Outcome return_map(const VectorField &u, const std::vector<double> &conjugate, const LatticeState &committed,
-                       LatticeState &trial) const;
+    // the trial state and returns the number of spheres that flowed.
+    std::size_t return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial) const;
+    // Takes back the flow of every sphere whose flow would raise the lattice energy to first
+    // order (sigma_lat : de_p < 0). conjugate: -dW/de_p of the lattice at u and the committed
+    // plastic strains (6 per sphere). Returns the number of spheres still flowing.
+    std::size_t refuse_energy_raising_flow(const std::vector<double> &conjugate, const LatticeState &committed,
+                                           LatticeState &trial) const;
 
     const J2ReturnMapping &law() const { return law_; }
     void initialize(LatticeState &state) const;

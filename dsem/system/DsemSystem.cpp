@@ -288,28 +288,37 @@ namespace dsem
           settings_.fracture() ? (candidates ? candidates : &ignored) : nullptr;
         if (plasticity_)
           {
-            // j2: the lattice at the committed plastic strains gives the stress conjugate to
-            // each sphere's plastic strain (flow against it is refused); if no sphere flows,
-            // that evaluation is the answer. Otherwise the forces at the return-mapped strains,
-            // and the plastic work is exactly the energy the lattice released at this u.
-            std::vector<double> conjugate(6 * n_spheres(), 0.0);
-            InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
-            c.plastic_conjugate = conjugate.data();
-            const double before = force_->compute(u, f, c);
-            if (plasticity_->return_map(u, conjugate, committed, trial).n_flowing == 0)
-              r.strain_energy = before;
+            // j2: the continuum return first; if no sphere flows, one evaluation. Otherwise the
+            // lattice at the committed plastic strains gives the stress conjugate to each
+            // sphere's plastic strain, flow against it is refused, and the lattice at the
+            // remaining return-mapped strains gives the forces; the plastic work is exactly the
+            // energy released at this u.
+            if (plasticity_->return_map(u, committed, trial) == 0)
+              {
+                InternalForce::Context c = context(committed, trial, wanted);
+                r.strain_energy = force_->compute(u, f, c);
+              }
             else
               {
-                if (wanted)
-                  wanted->clear();
-                InternalForce::Context t = context(committed, trial, wanted);
-                std::fill(conjugate.begin(), conjugate.end(), 0.0);
-                t.plastic_conjugate = conjugate.data();
-                r.strain_energy = force_->compute(u, f, t);
-                r.plastic_work = before - r.strain_energy;
-                for (std::size_t q = 0; q < conjugate.size(); ++q)
-                  r.plastic_work_at_final_stress +=
-                    conjugate[q] * (trial.plastic_strain[q] - committed.plastic_strain[q]) * (q % 6 < 3 ? 1.0 : 2.0);
+                std::vector<double> conjugate(6 * n_spheres(), 0.0);
+                InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
+                c.plastic_conjugate = conjugate.data();
+                const double before = force_->compute(u, f, c);
+                if (plasticity_->refuse_energy_raising_flow(conjugate, committed, trial) == 0)
+                  r.strain_energy = before;
+                else
+                  {
+                    if (wanted)
+                      wanted->clear();
+                    InternalForce::Context t = context(committed, trial, wanted);
+                    std::fill(conjugate.begin(), conjugate.end(), 0.0);
+                    t.plastic_conjugate = conjugate.data();
+                    r.strain_energy = force_->compute(u, f, t);
+                    r.plastic_work = before - r.strain_energy;
+                    for (std::size_t q = 0; q < conjugate.size(); ++q)
+                      r.plastic_work_at_final_stress +=
+                        conjugate[q] * (trial.plastic_strain[q] - committed.plastic_strain[q]) * (q % 6 < 3 ? 1.0 : 2.0);
+                  }
               }
             trial.plastic_work = committed.plastic_work + r.plastic_work;
           }
