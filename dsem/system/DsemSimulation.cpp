@@ -313,23 +313,44 @@ namespace dsem
         nlohmann::json step{{"load_time", t}};
         if (newton)
           {
+            // With plasticity a step that finds no equilibrium is cut in halves (up to 2^6
+            // sub-steps from the last converged load) before it counts as the body's collapse:
+            // a step across first yield can lose Newton's way without the load exceeding the
+            // limit load.
             StaticNewtonSolver::Report report;
-            try
+            const double t_previous = model.analysis.end_time * (k - 1) / n_steps;
+            const int max_cut_backs = model.material.plasticity == PlasticityModel::none ? 0 : 6;
+            double t_reached = t_previous, increment = t - t_previous;
+            int n_cut_backs = 0;
+            std::size_t step_iterations = 0;
+            while (t_reached < t)
               {
-                report = newton_solver->solve(t, u_);
+                const double t_try = n_cut_backs == 0 ? t : std::min(t, t_reached + increment);
+                const VectorField u_start = u_;
+                try
+                  {
+                    report = newton_solver->solve(t_try, u_);
+                    step_iterations += report.iterations;
+                    t_reached = t_try;
+                  }
+                catch (const RunFailure &e)
+                  {
+                    if (model.material.plasticity == PlasticityModel::none)
+                      throw;
+                    u_ = u_start;
+                    if (++n_cut_backs > max_cut_backs)
+                      throw RunFailure(format("plastic collapse: no equilibrium at load time %.6g even in steps of "
+                                              "%.3g, the load exceeds the limit load (the last converged load was "
+                                              "t = %.6g; results up to the last load step are in history.csv). "
+                                              "Solver: ",
+                                              t_try, increment, t_reached) +
+                                       e.what());
+                    increment *= 0.5;
+                  }
               }
-            catch (const RunFailure &e)
-              {
-                if (model.material.plasticity == PlasticityModel::none)
-                  throw;
-                // With plasticity, losing equilibrium under growing load is the collapse of the body.
-                const double last = model.analysis.end_time * (k - 1) / n_steps;
-                throw RunFailure(format("plastic collapse: no equilibrium at load time %.6g, the load exceeds the "
-                                        "limit load (the last converged load step was t = %.6g; results up to it are "
-                                        "in history.csv). Solver: ",
-                                        t, last) +
-                                 e.what());
-              }
+            report.iterations = static_cast<unsigned int>(step_iterations);
+            if (n_cut_backs > 0)
+              step["cut_backs"] = n_cut_backs;
             total_iterations += report.iterations;
             // Fracture: break what the converged state overloads and solve again, until no bond
             // breaks at this load level.

@@ -174,6 +174,51 @@ end
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
+TEST(ExtremeCases, LoadStepAcrossFirstYieldIsCutBackNotReportedAsCollapse)
+{
+  // A thin j2 cantilever (3 layers, calibrated) whose tip is displaced 1.2 mm in 6 steps: Newton
+  // loses its way in the fifth step, just past first yield (about 51 N of tip force), although
+  // the limit load M_p / L = 62.5 N is not reached; that used to stop the run as "plastic
+  // collapse". Cut in halves the step converges, and the tip force at 1.2 mm is the one of 48
+  // steps (60.42 N) within 0.5%.
+  const auto file = scene("first_yield", R"(
+set modules = dsem
+subsection Material
+  set plasticity = j2
+  set yield stress = 250e6
+end
+subsection Geometry
+  set size = 0.04, 0.01, 0.002
+end
+subsection Boundary conditions
+  set constraints = x- : fixed; x+ : displacement z = -0.0012*t
+end
+subsection Analysis
+  set load steps = 6
+end
+subsection Output
+  set reactions = tip : x+
+end
+subsection DSEM
+  set layers = 3
+  set boundary rule = calibrated
+end
+)");
+  const fs::path out = fs::temp_directory_path() / "dsemfem_extreme_first_yield";
+  fs::remove_all(out);
+  const auto r = dsemfem_test::run_dsemfem("run " + file + " --quiet --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = dsemfem_test::read_json(out / "summary.json");
+  int cut_backs = 0;
+  for (const auto &step : summary["load_steps"])
+    {
+      cut_backs += step.value("cut_backs", 0);
+      EXPECT_LE(step["residual"].get<double>(), 1e-10 * step["force_scale"].get<double>());
+    }
+  EXPECT_GT(cut_backs, 0);
+  EXPECT_NEAR(-summary["reactions"]["tip"][2].get<double>(), 60.42, 0.005 * 60.42);
+}
+
 TEST(ExtremeCases, CrackCuttingThePlateInTwo)
 {
   const std::string body = R"(
