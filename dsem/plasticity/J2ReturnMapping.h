@@ -26,7 +26,9 @@ namespace dsem
     static double von_mises(const Symmetric &stress);
     static double trace(const Symmetric &a) { return a[0] + a[1] + a[2]; }
     // a : b of symmetric tensors.
-    static double contract(const Symmetric &a, const Symmetric &b)
+    static double contract(const Symmetric &a, const Symmetric &b) { return contract(a.data(), b.data()); }
+    // The same on 6 stored components (a sphere's entries of a per-sphere array).
+    static double contract(const double *a, const double *b)
     {
       return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + 2 * (a[3] * b[3] + a[4] * b[4] + a[5] * b[5]);
     }

@@ -201,11 +201,10 @@ namespace dsem
       {
         if (trial.equivalent_plastic_strain[s] == committed.equivalent_plastic_strain[s])
           continue;
-        J2ReturnMapping::Symmetric dp, lattice_stress;
+        double dp[6];
         for (int c = 0; c < 6; ++c)
-          dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c],
-          lattice_stress[c] = conjugate[6 * s + c];
-        if (J2ReturnMapping::contract(lattice_stress, dp) >= 0)
+          dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c];
+        if (J2ReturnMapping::contract(&conjugate[6 * s], dp) >= 0)
           {
             ++n_flowing;
             continue;

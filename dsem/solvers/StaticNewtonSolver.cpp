@@ -29,7 +29,7 @@ namespace dsem
   {
     const std::size_t n = system_.n_spheres();
     VectorField f_int(n), f_ext(n);
-    last_ = system_.internal_forces(u, f_int, committed_, trial_);
+    last_ = system_.internal_forces(u, f_int, committed_, trial_, nullptr, true);
     // A load step's trial stress overshoots far: its dissipation is the lattice stress after the
     // return times the plastic strain increment (backward Euler), not the energy released at u.
     last_.plastic_work = last_.plastic_work_at_final_stress;

@@ -276,7 +276,8 @@ namespace dsem
 
   DsemSystem::ForceResult DsemSystem::internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed,
                                                       LatticeState &trial,
-                                                      std::vector<std::pair<std::size_t, int>> *candidates) const
+                                                      std::vector<std::pair<std::size_t, int>> *candidates,
+                                                      bool with_final_stress_work) const
   {
     ForceResult r;
     if (!force_->has_features())
@@ -311,13 +312,21 @@ namespace dsem
                     if (wanted)
                       wanted->clear();
                     InternalForce::Context t = context(committed, trial, wanted);
-                    std::fill(conjugate.begin(), conjugate.end(), 0.0);
-                    t.plastic_conjugate = conjugate.data();
+                    if (with_final_stress_work)
+                      {
+                        std::fill(conjugate.begin(), conjugate.end(), 0.0);
+                        t.plastic_conjugate = conjugate.data();
+                      }
                     r.strain_energy = force_->compute(u, f, t);
                     r.plastic_work = before - r.strain_energy;
-                    for (std::size_t q = 0; q < conjugate.size(); ++q)
-                      r.plastic_work_at_final_stress +=
-                        conjugate[q] * (trial.plastic_strain[q] - committed.plastic_strain[q]) * (q % 6 < 3 ? 1.0 : 2.0);
+                    if (with_final_stress_work)
+                      for (std::size_t s = 0; s < n_spheres(); ++s)
+                        {
+                          double dp[6];
+                          for (int c = 0; c < 6; ++c)
+                            dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c];
+                          r.plastic_work_at_final_stress += J2ReturnMapping::contract(&conjugate[6 * s], dp);
+                        }
                   }
               }
             trial.plastic_work = committed.plastic_work + r.plastic_work;

@@ -77,13 +77,17 @@ namespace dsem
       double strain_energy = 0; // elastic energy of bonds and cells plus contact energy
       double plastic_work = 0;  // plastic work of the increment committed -> trial (j2: the
                                 // lattice energy released at u, exactly: explicit steps)
-      // j2: sum over spheres of V sigma : de_p at the lattice stress after the return (backward
-      // Euler: static load steps, whose trial stress overshoots far); spring: plastic_work.
+      // j2 (when asked): sum over spheres of V sigma : de_p at the lattice stress after the
+      // return (backward Euler: static load steps, whose trial stress overshoots far); spring:
+      // plastic_work.
       double plastic_work_at_final_stress = 0;
       PenaltyContact::Statistics contact;
     };
+    // with_final_stress_work: also compute plastic_work_at_final_stress (j2: one more
+    // accumulation in the second lattice evaluation; static load steps need it, explicit steps not).
     ForceResult internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed, LatticeState &trial,
-                                std::vector<std::pair<std::size_t, int>> *candidates = nullptr) const;
+                                std::vector<std::pair<std::size_t, int>> *candidates = nullptr,
+                                bool with_final_stress_work = false) const;
     // The state before any loading (zero plastic strain).
     LatticeState initial_state() const;
     bool has_plasticity() const { return model_.material.plasticity != PlasticityModel::none; }

@@ -245,6 +245,20 @@ TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
       }
 }
 
+namespace
+{
+  // The lattice energy of model m at u with the plastic strains of `state`: an evaluation in which
+  // nothing yields (yield stress out of reach) returns exactly that.
+  double energy_at(const Model &m, const DsemSettings &settings, const VectorField &u, const LatticeState &state)
+  {
+    Model rigid = m;
+    rigid.material.yield_stress = 1e12;
+    LatticeState unchanged = state;
+    VectorField f(u.size());
+    return DsemSystem(rigid, settings).internal_forces(u, f, state, unchanged).strain_energy;
+  }
+} // namespace
+
 TEST(SpherePlasticity, UniformStrainReturnsLikeTheContinuumAtEverySphere)
 {
   // A cell-rule block under a uniform strain beyond yield (small, so the lattice is linear to
@@ -269,12 +283,7 @@ TEST(SpherePlasticity, UniformStrainReturnsLikeTheContinuumAtEverySphere)
   Sym p_expected, sigma;
   double alpha_expected = 0;
   ASSERT_GT(law.update(e, Sym{}, 0.0, p_expected, alpha_expected, sigma), 0.0);
-  LatticeState unchanged = committed;
-  Model rigid = m;
-  rigid.material.yield_stress = 1e12;
-  const double before = DsemSystem(rigid, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L))
-                          .internal_forces(u, f, committed, unchanged)
-                          .strain_energy;
+  const double before = energy_at(m, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L), u, committed);
   for (std::size_t s = 0; s < system.n_spheres(); ++s)
     {
       for (int c = 0; c < 6; ++c)
@@ -312,13 +321,7 @@ TEST(SpherePlasticity, FlowThatWouldRaiseTheLatticeEnergyIsRefused)
       const dsem_test::Matrix3 G{{{0, 0, -0.012}, {0, 0, 0}, {0, 0, 0}}}; // E_xz = -0.006
       const VectorField u = dsem_test::affine_displacement(system.lattice(), G);
       VectorField f(system.n_spheres());
-      LatticeState unchanged = committed;
-      // The lattice energy at the committed plastic strains: an evaluation in which nothing
-      // yields (yield stress out of reach) returns exactly that.
-      Model rigid = m;
-      rigid.material.yield_stress = 1e12;
-      const DsemSystem reference(rigid, dsem_test::settings(StiffnessModel::objective, rule, L));
-      const double before = reference.internal_forces(u, f, committed, unchanged).strain_energy;
+      const double before = energy_at(m, dsem_test::settings(StiffnessModel::objective, rule, L), u, committed);
       LatticeState trial = committed;
       const DsemSystem::ForceResult r = system.internal_forces(u, f, committed, trial);
       std::size_t n_moved = 0;
