@@ -12,7 +12,8 @@ add_library(fem
   FemPostProcessor.cpp
   LinearBuckling.cpp
   SlitMesh.cpp
+  FiniteStrainOnset.cpp
 )
 target_include_directories(fem PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(fem)
-target_link_libraries(fem dsem_base)
+target_link_libraries(fem dsem_base Eigen3::Eigen)

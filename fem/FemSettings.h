@@ -67,6 +67,10 @@ namespace fem
       double reference_time = 1.0;     // pseudo-time of the reference load
       double tolerance = 1e-10;        // ARPACK relative accuracy of the eigenvalues 1/lambda, (0, 0.01)
       unsigned int max_iterations = 1000; // ARPACK restart iterations
+      // After the linear analysis: the onset along the geometrically nonlinear path
+      // (fem::FiniteStrainOnset), marched from 0.9 x the first critical time, then bisected.
+      bool finite_strain_onset = false;
+      unsigned int onset_bisections = 8;
     };
 
     std::vector<SampleLine> sample_lines;

@@ -4,11 +4,13 @@
 #include "apps/scene/FemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
+#include "dsem/base/RunFailure.h"
 #include "dsem/io/CsvWriter.h"
 #include "dsem/io/ProgressLine.h"
 #include "fem/ExplicitDynamics.h"
 #include "fem/FemCheckpoint.h"
 #include "fem/FemPostProcessor.h"
+#include "fem/FiniteStrainOnset.h"
 #include "fem/LinearBuckling.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "fem/StaticSolver.h"
@@ -108,6 +110,8 @@ namespace dsemfem
         if (model.analysis.type == dsem::Analysis::Type::dynamic)
           throw dsem::InputError("Analysis/type", "dynamic", "static with Buckling/enabled = true");
         buckling_ = std::make_unique<fem::LinearBuckling>(*problem_, settings_.buckling);
+        if (settings_.buckling.finite_strain_onset)
+          onset_ = std::make_unique<fem::FiniteStrainOnset>(*problem_); // refuses loads and MPI here
       }
     if (model.analysis.type == dsem::Analysis::Type::dynamic)
       {
@@ -369,6 +373,41 @@ namespace dsemfem
                            {"factorization_s", buckling_->factorization_seconds()},
                            {"eigensolver_s", buckling_->eigensolver_seconds()},
                            {"solve_s", seconds_since(start) - output_seconds_}};
+    if (onset_)
+      run_finite_strain_onset(folder, summary, modes.empty() ? 0.0 : modes.front().factor);
+  }
+
+  void FemRunner::run_finite_strain_onset(dsem::RunFolder &folder, nlohmann::json &summary, double linear_factor)
+  {
+    const fem::FemSettings::Buckling &settings = settings_.buckling;
+    if (!(linear_factor > 0))
+      throw dsem::RunFailure("finite strain onset: the linear analysis found no buckling factor to start from");
+    const auto start = Clock::now();
+    const double t_linear = linear_factor * settings.reference_time;
+    if (is_root_)
+      folder.message("finite-strain onset: marching from " + format(0.9 * t_linear) + " s ...");
+    const fem::FiniteStrainOnset::Onset onset = onset_->find_onset(t_linear, 0.9, 0.05, settings.onset_bisections);
+    nlohmann::json critical = nlohmann::json::object();
+    const dsem::OutputSettings &out = problem_->model().output;
+    for (std::size_t r = 0; r < problem_->reaction_regions().size(); ++r)
+      {
+        const dealii::Tensor<1, 3> f = onset_->reaction(problem_->reaction_regions()[r]);
+        critical[out.reactions[r].name] = {f[0], f[1], f[2]};
+      }
+    if (is_root_)
+      folder.message("finite-strain onset at t = " + format(onset.time) + " s = " + format(onset.time / t_linear) +
+                     " x the linear critical time (bracket " + format(onset.bracket) + ", " +
+                     std::to_string(onset.n_solves) + " equilibria)");
+    summary["finite_strain_onset"] = {{"time", onset.time},
+                                      {"factor", onset.time / settings.reference_time},
+                                      {"over_linear", onset.time / t_linear},
+                                      {"bracket", onset.bracket},
+                                      {"equilibria", onset.n_solves},
+                                      {"bisections", settings.onset_bisections},
+                                      {"reaction_forces", critical},
+                                      {"model", "total-Lagrangian Saint Venant-Kirchhoff, full Gauss integration"},
+                                      {"criterion", "first loss of positive definiteness of the tangent (LDL^T inertia)"},
+                                      {"solve_s", seconds_since(start)}};
   }
 
   void FemRunner::run_static(dsem::RunFolder &folder, nlohmann::json &summary)

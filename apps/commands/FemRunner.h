@@ -15,6 +15,7 @@ namespace fem
   class FemPostProcessor;
   class FemCheckpoint;
   class LinearBuckling;
+  class FiniteStrainOnset;
 } // namespace fem
 
 namespace dsem
@@ -52,6 +53,8 @@ namespace dsemfem
     // Prestress at the reference load (history.csv rows 0 and 1, fields.xdmf), then the buckling
     // factors (buckling.csv, with the reaction forces scaled to each factor) and modes.xdmf.
     void run_buckling(dsem::RunFolder &folder, nlohmann::json &summary);
+    // After run_buckling: the onset along the geometrically nonlinear path (Buckling/finite strain onset).
+    void run_finite_strain_onset(dsem::RunFolder &folder, nlohmann::json &summary, double linear_factor);
 
     // Energies of one history row: kinetic, strain, work of loads and supports, dissipated.
     struct EnergyRow
@@ -71,6 +74,7 @@ namespace dsemfem
     struct Restart;
     std::unique_ptr<Restart> restart_;
     std::unique_ptr<fem::LinearBuckling> buckling_; // only with Buckling/enabled
+    std::unique_ptr<fem::FiniteStrainOnset> onset_; // only with Buckling/finite strain onset
     std::vector<unsigned int> line_ids_;
     std::vector<bool> nodal_sections_; // section plane on cell faces: also the nodal-force resultant
     double time_step_ = 0;

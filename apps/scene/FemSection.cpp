@@ -81,6 +81,14 @@ namespace dsemfem
     s.declare_real("eigen tolerance", 1e-10, ParameterRange::open(0.0, 1e-2),
                    "ARPACK relative accuracy of the eigenvalues theta = 1/lambda.");
     s.declare_integer("max iterations", 1000, 1, 100000, "ARPACK restart iterations before the run fails (exit 3).");
+    s.declare_bool("finite strain onset", false,
+                   "true: after the linear analysis, the onset along the geometrically nonlinear path\n"
+                   "(total-Lagrangian Saint Venant-Kirchhoff, full Gauss integration, Newton at increasing\n"
+                   "pseudo-time, onset = first loss of positive definiteness of the tangent, by LDL^T\n"
+                   "inertia): marched from 0.9 x the first critical time in steps of 0.05 x, then bisected.\n"
+                   "The like-for-like reference of a DSEM onset. Serial, prescribed displacements only (no\n"
+                   "Loads); its element has no B-bar (set FEM/B-bar = false to compare with the linear).");
+    s.declare_integer("onset bisections", 8, 1, 30, "Bisections of the finite-strain onset's bracket.");
     s.leave_subsection();
   }
 
@@ -246,6 +254,8 @@ namespace dsemfem
     s.buckling.reference_time = prm.get_double(buckling, "reference time");
     s.buckling.tolerance = prm.get_double(buckling, "eigen tolerance");
     s.buckling.max_iterations = prm.get_integer(buckling, "max iterations");
+    s.buckling.finite_strain_onset = prm.get_bool(buckling, "finite strain onset");
+    s.buckling.onset_bisections = prm.get_integer(buckling, "onset bisections");
     return s;
   }
 } // namespace dsemfem

@@ -19,6 +19,7 @@
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 #include "fem/FemSettings.h"
+#include "fem/FiniteStrainOnset.h"
 #include "fem/LinearBuckling.h"
 #include "fem/SolidMechanicsProblem.h"
 #include "tests/fem/FemTestModels.h"
@@ -280,12 +281,14 @@ namespace
   }
 
   // FEM: Q2 (B-bar), reference shortening 1e-4 m; P_cr = lambda_1 x reaction at x+.
-  double fem_strip_buckling_load(unsigned int nx, unsigned int ny, unsigned int nz, double &factor_2)
+  double fem_strip_buckling_load(unsigned int nx, unsigned int ny, unsigned int nz, double &factor_2,
+                                 bool b_bar = true)
   {
     dsem::Model m = strip_model([](double t) { return 1e-4 * t; });
     m.output.reactions.push_back({"platen", dsem::Region::parse("x+")});
     FemSettings s;
     s.subdivisions = {{nx, ny, nz}};
+    s.b_bar = b_bar;
     SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
     problem.setup();
     FemSettings::Buckling settings;
@@ -590,12 +593,13 @@ namespace
   }
 
   // Critical far-field stress (full plate: reaction of the quarter / (W/2 t)).
-  double fem_cracked_critical_stress(double c, unsigned int nx, unsigned int ny, double &factor_2)
+  double fem_cracked_critical_stress(double c, unsigned int nx, unsigned int ny, double &factor_2, bool b_bar = true)
   {
     dsem::Model m = cracked_quarter(c, [](double t) { return 1e-4 * t; });
     m.output.reactions.push_back({"grip", dsem::Region::parse("x-")});
     FemSettings s;
     s.subdivisions = {{nx, ny, 1}};
+    s.b_bar = b_bar;
     SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
     problem.setup();
     FemSettings::Buckling settings;
@@ -779,4 +783,99 @@ TEST(CrackedPlateBuckling, DISABLED_DsemLinearBucklingUniformRule)
 {
   EXPECT_GT(linear_cracked_over_fem(0.02, dsem::BoundaryRule::uniform, "uniform"), 1.5);
   EXPECT_GT(linear_cracked_over_fem(0.04, dsem::BoundaryRule::uniform, "uniform"), 1.5);
+}
+
+// ---- the geometrically nonlinear FEM reference (fem/FiniteStrainOnset) ----
+
+namespace
+{
+  struct FiniteStrainCrackedPlate
+  {
+    double linear = 0;     // sigma_cr of LinearBuckling (B-bar) on the same mesh [Pa]
+    double linear_full = 0; // the same without B-bar: the finite-strain model's element
+    double linearised = 0; // sigma_cr of the finite-strain model linearised about the unloaded plate
+    double onset = 0;      // sigma_cr along the nonlinear path
+    double onset_pull = 0; // grip pull at the onset [m]
+  };
+
+  // The quarter model (cracked_quarter) on nx x ny x 1 Q2 cells. t_guess: about the critical
+  // grip pull; the march starts at 0.9 t_guess in steps of 0.05 t_guess, 7 bisections.
+  FiniteStrainCrackedPlate fem_finite_strain_cracked(double c, unsigned int nx, unsigned int ny, double t_guess)
+  {
+    FiniteStrainCrackedPlate r;
+    double ratio_2 = 0;
+    r.linear = fem_cracked_critical_stress(c, nx, ny, ratio_2);
+    r.linear_full = fem_cracked_critical_stress(c, nx, ny, ratio_2, false);
+    const dsem::Model m = cracked_quarter(c, [](double t) { return t; });
+    FemSettings s;
+    s.subdivisions = {{nx, ny, 1}};
+    SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
+    problem.setup();
+    const fem::RegionSelection grip(dsem::Region::parse("x-"), problem, "grip", false);
+    fem::FiniteStrainOnset onset(problem);
+    const double area = 0.05 * 0.001;
+    const double t1 = 1e-3 * t_guess;
+    const fem::FiniteStrainOnset::Onset linearised = onset.linearised_onset(t1, 3 * t_guess, 14);
+    // At t1 the reaction is linear in the pull.
+    r.linearised = linearised.time / t1 * std::abs(onset.reaction(grip)[0]) / area;
+    const fem::FiniteStrainOnset::Onset nonlinear = onset.find_onset(t_guess, 0.9, 0.05, 7);
+    r.onset = std::abs(onset.reaction(grip)[0]) / area;
+    r.onset_pull = nonlinear.time;
+    std::printf("cracked c = %.0f mm FEM %ux%ux1: linear buckling %.2f MPa (without B-bar %.2f), finite strain "
+                "linearised %.2f MPa (%.5f x without B-bar), nonlinear onset %.2f MPa (%.4f x linearised) at pull "
+                "%.4g mm (bracket %.1e, %u solves)\n",
+                c * 1e3, nx, ny, r.linear / 1e6, r.linear_full / 1e6, r.linearised / 1e6, r.linearised / r.linear_full,
+                r.onset / 1e6,
+                r.onset / r.linearised, r.onset_pull * 1e3, nonlinear.bracket, nonlinear.n_solves);
+    std::fflush(stdout);
+    return r;
+  }
+} // namespace
+
+TEST(FiniteStrainOnset, CrackedPlateLinearisedIsTheLinearBucklingAndTheNonlinearPathBucklesLater)
+{
+  // The linearisation keeps the initial-displacement terms (linear in the pull) that the linear
+  // buckling analysis leaves out: measured 0.9906 x the latter on the same element.
+  const FiniteStrainCrackedPlate r = fem_finite_strain_cracked(0.04, 20, 10, 3.2e-4);
+  EXPECT_NEAR(r.linearised / r.linear_full, 1.0, 0.02);
+  EXPECT_GT(r.onset, r.linearised);
+}
+
+TEST(FiniteStrainOnset, StripWithAnInPlanePrebucklingPathBucklesAtTheLinearBucklingLoad)
+{
+  // The clamped strip's prebuckling state is a uniform in-plane shortening (strain 1.4e-3 at the
+  // onset), so the finite-strain onset, its linearisation and the linear buckling analysis of the
+  // same element (Q2 without B-bar) must agree to about that strain.
+  double factor_2 = 0;
+  const double linear = fem_strip_buckling_load(20, 8, 1, factor_2, false);
+  const dsem::Model m = strip_model([](double t) { return t; });
+  FemSettings s;
+  s.subdivisions = {{20, 8, 1}};
+  s.b_bar = false;
+  SolidMechanicsProblem problem(m, s, MPI_COMM_WORLD);
+  problem.setup();
+  const fem::RegionSelection platen(dsem::Region::parse("x+"), problem, "platen", false);
+  fem::FiniteStrainOnset onset(problem);
+  const double t1 = 1e-7;
+  const fem::FiniteStrainOnset::Onset linearised = onset.linearised_onset(t1, 3e-4, 14);
+  const double linearised_load = linearised.time / t1 * std::abs(onset.reaction(platen)[0]);
+  const fem::FiniteStrainOnset::Onset nonlinear = onset.find_onset(1.4e-4, 0.9, 0.05, 8);
+  const double onset_load = std::abs(onset.reaction(platen)[0]);
+  std::printf("strip FEM 20x8x1 without B-bar: linear buckling %.1f N, finite strain linearised %.1f N (%.5f x), "
+              "nonlinear onset %.1f N (%.5f x) at %.4g mm (bracket %.1e)\n",
+              linear, linearised_load, linearised_load / linear, onset_load, onset_load / linear,
+              nonlinear.time * 1e3, nonlinear.bracket);
+  EXPECT_NEAR(linearised_load / linear, 1.0, 2e-3); // measured 0.99992
+  EXPECT_NEAR(onset_load / linear, 1.0, 2e-3);       // measured 0.99934
+  EXPECT_LT(nonlinear.bracket, 5e-3);
+}
+
+// Measurements for docs/validation.md (minutes): both cracks on the finer meshes.
+TEST(FiniteStrainOnset, DISABLED_CrackedPlateFinerMeshes)
+{
+  for (const unsigned int n : {40u, 80u})
+    {
+      fem_finite_strain_cracked(0.04, n, n / 2, 3.6e-4);
+      fem_finite_strain_cracked(0.02, n, n / 2, 1.45e-3);
+    }
 }

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <sys/wait.h>
 
@@ -215,6 +216,27 @@ TEST(FemScene, StripBucklingSceneScalesThePlatenReaction)
   EXPECT_EQ(s.at("outputs").at("modes"), "");
 }
 
+TEST(FemScene, StripBucklingSceneWithTheFiniteStrainOnset)
+{
+  // The strip's prebuckling path is an in-plane shortening: the nonlinear onset is the linear
+  // buckling load of the same element to about the strain at the onset (1.4e-3).
+  const fs::path out = fresh_folder("strip_onset");
+  const Result r = dsemfem("run " + scene("fem_strip_buckling.prm") +
+                           " --set 'Output/write fields = false' --set 'FEM/subdivisions = 20, 8, 1'"
+                           " --set 'FEM/B-bar = false' --set 'Buckling/number of modes = 1'"
+                           " --set 'Buckling/finite strain onset = true' --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream log_file(out / "log.txt");
+  const std::string log((std::istreambuf_iterator<char>(log_file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("finite-strain onset at t ="), std::string::npos) << log;
+  const nlohmann::json s = read_json(out / "summary.json");
+  const nlohmann::json &o = s.at("finite_strain_onset");
+  EXPECT_NEAR(o.at("over_linear").get<double>(), 1.0, 2e-3);
+  EXPECT_LT(o.at("bracket").get<double>(), 1e-2);
+  const double linear = s.at("buckling").at("critical_reaction_forces").at("platen")[0][0].get<double>();
+  EXPECT_NEAR(o.at("reaction_forces").at("platen")[0].get<double>() / linear, 1.0, 2e-3);
+}
+
 TEST(FemScene, BadBucklingInputExitsWithCode2)
 {
   const fs::path out = fresh_folder("bad_buckling");
@@ -226,6 +248,8 @@ TEST(FemScene, BadBucklingInputExitsWithCode2)
     {"--set 'Buckling/eigen tolerance = 0.5'", "Buckling/eigen tolerance"},
     {"--set 'Material/plasticity = j2'", "Material/plasticity"},
     {"--set 'Analysis/type = dynamic'", "Analysis/type"},
+    {"--set 'Buckling/finite strain onset = true'", "Loads"}, // the plate is loaded by pressures
+    {"--set 'Buckling/onset bisections = 0'", "Buckling/onset bisections"},
   };
   for (const auto &[arguments, parameter] : cases)
     {
