@@ -698,21 +698,24 @@ TEST(CrackedPlateBuckling, WholePlateOnASlitBoxMeshHasTheQuarterModeFirstAndMode
 
 namespace
 {
-  // The DSEM onset of the quarter model (3 layers, L = 0.5 mm, 183k DoFs): the loss of positive
-  // definiteness of the tangent, marching from 0.9 x t_guess in steps of 0.05 x t_guess and 7
-  // bisections. fem: sigma_cr of the FEM quarter model on 80 x 40 x 1 cells [Pa].
-  // The FEM quarter model's sigma_cr on 80 x 40 x 1 cells [Pa].
+  // The like-for-like reference of the DSEM linear buckling: the FEM quarter model's linear
+  // sigma_cr on 80 x 40 x 1 cells [Pa].
   double fem_cracked_reference(double crack) { return crack == 0.02 ? 949.232e6 : 218.046e6; }
 
-  // A DSEM onset of the quarter model (load, load parameter, bracket) over the FEM reference,
-  // printed with its run time.
-  double cracked_over_fem(double crack, const std::string &label,
+  // The like-for-like reference of the nonlinear DSEM onset: the FEM onset along the
+  // geometrically nonlinear path (fem::FiniteStrainOnset) on 40 x 20 x 1 cells [Pa]
+  // (FiniteStrainOnset.DISABLED_CrackedPlateFinerMeshes).
+  double fem_cracked_finite_strain_reference(double crack) { return crack == 0.02 ? 1063.60e6 : 227.34e6; }
+
+  // A DSEM onset of the quarter model (load, load parameter, bracket) over the FEM reference
+  // `fem` [Pa], printed with its run time.
+  double cracked_over_fem(double crack, const std::string &label, double fem,
                           const std::function<std::array<double, 3>(const dsem::Model &)> &onset)
   {
     const dsem::Model m = cracked_quarter(crack, [](double t) { return t; });
     const auto start = std::chrono::steady_clock::now();
     const std::array<double, 3> r = onset(m);
-    const double sigma = r[0] / (0.05 * 0.001), fem = fem_cracked_reference(crack);
+    const double sigma = r[0] / (0.05 * 0.001);
     std::printf("cracked c = %.0f mm DSEM %s: sigma_cr = %.3f MPa = %.4f x FEM (t = %.4g, bracket %.1e, %.0f s)\n",
                 crack * 1e3, label.c_str(), sigma / 1e6, sigma / fem, r[1], r[2],
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -721,10 +724,12 @@ namespace
     return sigma / fem;
   }
 
-  // The nonlinear tangent onset, marching from 0.9 t_guess in steps of 0.05 t_guess, 7 bisections.
+  // The nonlinear tangent onset, marching from 0.9 t_guess in steps of 0.05 t_guess, 7 bisections,
+  // over the FEM nonlinear onset.
   double cracked_onset_over_fem(double crack, dsem::BoundaryRule rule, const char *name, double t_guess)
   {
-    return cracked_over_fem(crack, std::string(name) + ", tangent onset", [&](const dsem::Model &m) {
+    return cracked_over_fem(crack, std::string(name) + ", tangent onset", fem_cracked_finite_strain_reference(crack),
+                            [&](const dsem::Model &m) {
       const TangentOnset r = dsem_tangent_onset(m, rule, t_guess, "x-", 0.9, 0.05, 7);
       return std::array<double, 3>{{r.load, r.time, r.bracket}};
     });
@@ -735,7 +740,8 @@ namespace
   double linear_cracked_over_fem(double crack, dsem::BoundaryRule rule, const char *name)
   {
     const double t1 = crack == 0.02 ? 1e-5 : 4e-6, t_max = crack == 0.02 ? 8e-3 : 2e-3;
-    return cracked_over_fem(crack, std::string(name) + ", linear buckling", [&](const dsem::Model &m) {
+    return cracked_over_fem(crack, std::string(name) + ", linear buckling", fem_cracked_reference(crack),
+                            [&](const dsem::Model &m) {
       const LinearOnset r = dsem_linear_buckling(m, rule, t1, t_max, "x-");
       return std::array<double, 3>{{r.load, r.time, r.bracket}};
     });
@@ -743,10 +749,10 @@ namespace
 } // namespace
 
 // Long (about 5-16 min each on one core): run with --gtest_also_run_disabled_tests. Measured
-// (docs/validation.md): c = 20 mm calibrated 1031.5 MPa = 1.087 x FEM (938 s); c = 40 mm
-// calibrated 224.47 MPa = 1.0295 x FEM (711 s), uniform 506.5 MPa = 2.32 x FEM (364 s). The
-// calibrated rule is held to the acceptance's 5% (c = 20 mm misses it); the uniform rule, too
-// stiff in bending at 3 layers, to over-predicting by more than half (the strip: 2.26 x).
+// (docs/validation.md): c = 20 mm calibrated 1031.5 MPa = 0.970 x the FEM nonlinear onset (938 s;
+// 1.087 x the linear FEM); c = 40 mm calibrated 224.47 MPa = 0.987 x (711 s), uniform 506.5 MPa
+// (364 s). The calibrated rule is held to the acceptance's 5%; the uniform rule, too stiff in
+// bending at 3 layers, to over-predicting by more than half (the strip: 2.26 x).
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedShortCrack)
 {
   EXPECT_NEAR(cracked_onset_over_fem(0.02, dsem::BoundaryRule::calibrated, "calibrated", 1.55e-3), 1.0, 0.05);
