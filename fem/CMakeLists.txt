@@ -16,4 +16,6 @@ add_library(fem
 )
 target_include_directories(fem PUBLIC ${PROJECT_SOURCE_DIR})
 dsemfem_setup_dealii_target(fem)
-target_link_libraries(fem dsem_base Eigen3::Eigen)
+# CHOLMOD (found by dsem/): the supernodal Cholesky of FiniteStrainOnset.
+target_include_directories(fem SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(fem dsem_base Eigen3::Eigen ${CHOLMOD_LIBRARY})

@@ -7,6 +7,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
 #include <cmath>
@@ -46,7 +47,7 @@ namespace fem
     const FEValuesExtractors::Vector displacement(0);
     const unsigned int n = fe.n_dofs_per_cell(), n_q = quadrature.size();
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<Tensor<2, 3>> grad_u(n_q), grad_phi(n);
+    std::vector<Tensor<2, 3>> grad_u(n_q), grad_phi(n), grad_phi_s(n);
     std::vector<SymmetricTensor<2, 3>> d_strain(n), d_stress(n);
     std::vector<Eigen::Triplet<double>> triplets;
     Vector<double> cell_force(n);
@@ -79,14 +80,13 @@ namespace fem
                 grad_phi[i] = values[displacement].gradient(i, q);
                 d_strain[i] = symmetrize(transpose(f) * grad_phi[i]);
                 d_stress[i] = stress_of(d_strain[i]);
+                grad_phi_s[i] = grad_phi[i] * Tensor<2, 3>(s);
                 cell_force(i) += (s * d_strain[i]) * jxw;
               }
             if (tangent)
               for (unsigned int i = 0; i < n; ++i)
                 for (unsigned int j = 0; j <= i; ++j)
-                  cell_matrix(i, j) += (scalar_product(grad_phi[j] * Tensor<2, 3>(s), grad_phi[i]) +
-                                        d_stress[j] * d_strain[i]) *
-                                       jxw;
+                  cell_matrix(i, j) += (scalar_product(grad_phi_s[j], grad_phi[i]) + d_stress[j] * d_strain[i]) * jxw;
           }
         for (unsigned int i = 0; i < n; ++i)
           internal_force(dofs[i]) += cell_force(i);
@@ -123,12 +123,40 @@ namespace fem
     return static_cast<unsigned int>((d.array() < 0).count());
   }
 
+  namespace
+  {
+    // Supernodal Cholesky (CHOLMOD, BLAS-3): several times faster than the simplicial LDL^T on
+    // these plate meshes; it fails exactly when the matrix is not positive definite.
+    struct QuietCholesky : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>
+    {
+      explicit QuietCholesky(const Eigen::SparseMatrix<double> &k)
+      {
+        cholmod().print = 0; // failing beyond the onset is expected, not worth a warning
+        compute(k);
+      }
+      bool positive_definite() const { return info() == Eigen::Success; }
+    };
+  } // namespace
+
+  bool FiniteStrainOnset::positive_definite(const SparseMatrix &k)
+  {
+    return QuietCholesky(k).positive_definite();
+  }
+
   unsigned int FiniteStrainOnset::n_negative_eigenvalues() const
   {
     Vector<double> force;
     SparseMatrix k;
     assemble(u_, force, &k);
     return n_negative(k);
+  }
+
+  bool FiniteStrainOnset::tangent_positive_definite() const
+  {
+    Vector<double> force;
+    SparseMatrix k;
+    assemble(u_, force, &k);
+    return positive_definite(k);
   }
 
   bool FiniteStrainOnset::newton(Vector<double> &u) const
@@ -154,10 +182,18 @@ namespace fem
         // when nothing is reacted, e.g. pure dead loads).
         if (residual_norm <= 1e-9 * std::max(reaction_norm, first_residual) && iteration > 0)
           return true;
-        Eigen::SimplicialLDLT<SparseMatrix> ldlt(k);
-        if (ldlt.info() != Eigen::Success)
-          return false;
-        const Eigen::VectorXd du = ldlt.solve(rhs);
+        Eigen::VectorXd du;
+        const QuietCholesky cholesky(k);
+        if (cholesky.positive_definite())
+          du = cholesky.solve(rhs);
+        else
+          {
+            // Beyond the onset (bisection) the tangent is indefinite: LDL^T without pivoting.
+            const Eigen::SimplicialLDLT<SparseMatrix> ldlt(k);
+            if (ldlt.info() != Eigen::Success)
+              return false;
+            du = ldlt.solve(rhs);
+          }
         if (!du.allFinite())
           return false;
         for (unsigned int i = 0; i < u.size(); ++i)
@@ -215,7 +251,7 @@ namespace fem
       {
         const double t = t_guess * (first + step * k);
         equilibrate(t);
-        if (n_negative_eigenvalues() == 0)
+        if (tangent_positive_definite())
           {
             below = t;
             u_below = u_;
@@ -232,7 +268,7 @@ namespace fem
         time_ = below;
         const double middle = 0.5 * (below + above);
         equilibrate(middle);
-        if (n_negative_eigenvalues() == 0)
+        if (tangent_positive_definite())
           {
             below = middle;
             u_below = u_;
@@ -257,7 +293,7 @@ namespace fem
     equilibrate(t1);
     assemble(u_, force, &k1);
     const SparseMatrix slope = (k1 - k0) / t1;
-    auto definite = [&](double t) { return n_negative(SparseMatrix(k0 + t * slope)) == 0; };
+    auto definite = [&](double t) { return positive_definite(SparseMatrix(k0 + t * slope)); };
     if (definite(t_max))
       throw dsem::RunFailure("finite-strain onset: the linearised tangent stays positive definite up to t = " +
                              std::to_string(t_max));

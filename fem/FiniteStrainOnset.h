@@ -5,7 +5,8 @@
 // on the problem's mesh and FE space, full Gauss integration (no B-bar). Equilibrium at a
 // (pseudo-)time t of the scene's prescribed displacements by Newton from the
 // last equilibrium; the onset is the first t at which the tangent at equilibrium loses positive
-// definiteness (the inertia of a sparse LDL^T of the free DoFs: Sylvester's law), marched and
+// definiteness (a supernodal Cholesky of the free DoFs succeeds; the count of negative
+// eigenvalues from the inertia of an LDL^T, Sylvester's law), marched and
 // then bisected. The linearised analogue -- K(t) = K0 + t (K(t1) - K0) / t1 from the
 // equilibrium at a small t1, the initial-stress and initial-displacement terms linear in t
 // there -- is the same discretisation's linear buckling load, so the ratio of the two isolates
@@ -45,6 +46,7 @@ namespace fem
     const dealii::Vector<double> &solution() const { return u_; }
     // Negative eigenvalues of the free-DoF tangent at the current state.
     unsigned int n_negative_eigenvalues() const;
+    bool tangent_positive_definite() const;
     // Internal force summed over the region's DoFs at the current state (the reaction there).
     dealii::Tensor<1, 3> reaction(const RegionSelection &region) const;
 
@@ -63,6 +65,7 @@ namespace fem
     double assemble(const dealii::Vector<double> &u, dealii::Vector<double> &internal_force,
                     SparseMatrix *tangent) const;
     static unsigned int n_negative(const SparseMatrix &k);
+    static bool positive_definite(const SparseMatrix &k);
     // One Newton solve at fixed prescribed values; false when it does not converge.
     bool newton(dealii::Vector<double> &u) const;
 
