@@ -68,8 +68,11 @@ namespace fem
       double tolerance = 1e-10;        // ARPACK relative accuracy of the eigenvalues 1/lambda, (0, 0.01)
       unsigned int max_iterations = 1000; // ARPACK restart iterations
       // After the linear analysis: the onset along the geometrically nonlinear path
-      // (fem::FiniteStrainOnset), marched from 0.9 x the first critical time, then bisected.
+      // (fem::FiniteStrainOnset), marched from onset_start x the first critical time in steps of
+      // onset_step x it, then bisected.
       bool finite_strain_onset = false;
+      double onset_start = 0.9;
+      double onset_step = 0.05;
       unsigned int onset_bisections = 8;
     };
 

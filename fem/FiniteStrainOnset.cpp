@@ -247,34 +247,30 @@ namespace fem
     const unsigned int solves_before = n_solves_;
     double below = 0, above = 0;
     Vector<double> u_below = u_;
+    // Equilibrium at t (from the current state), which then brackets the onset from one side.
+    auto probe = [&](double t) {
+      equilibrate(t);
+      if (tangent_positive_definite())
+        {
+          below = t;
+          u_below = u_;
+        }
+      else
+        above = t;
+    };
     for (unsigned int k = 0; k <= 40 && above == 0; ++k)
-      {
-        const double t = t_guess * (first + step * k);
-        equilibrate(t);
-        if (tangent_positive_definite())
-          {
-            below = t;
-            u_below = u_;
-          }
-        else
-          above = t;
-      }
+      probe(t_guess * (first + step * k));
     if (above == 0)
       throw dsem::RunFailure("finite-strain onset: the tangent stays positive definite up to t = " +
                              std::to_string(t_guess * (first + step * 40)));
+    if (below == 0)
+      throw dsem::RunFailure("finite-strain onset: the tangent is indefinite already at t = " +
+                             std::to_string(t_guess * first) + ", the first point of the march (start lower)");
     for (unsigned int b = 0; b < n_bisections; ++b)
       {
         u_ = u_below;
         time_ = below;
-        const double middle = 0.5 * (below + above);
-        equilibrate(middle);
-        if (tangent_positive_definite())
-          {
-            below = middle;
-            u_below = u_;
-          }
-        else
-          above = middle;
+        probe(0.5 * (below + above));
       }
     u_ = u_below;
     time_ = below;

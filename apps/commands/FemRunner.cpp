@@ -385,8 +385,9 @@ namespace dsemfem
     const auto start = Clock::now();
     const double t_linear = linear_factor * settings.reference_time;
     if (is_root_)
-      folder.message("finite-strain onset: marching from " + format(0.9 * t_linear) + " s ...");
-    const fem::FiniteStrainOnset::Onset onset = onset_->find_onset(t_linear, 0.9, 0.05, settings.onset_bisections);
+      folder.message("finite-strain onset: marching from " + format(settings.onset_start * t_linear) + " s ...");
+    const fem::FiniteStrainOnset::Onset onset =
+      onset_->find_onset(t_linear, settings.onset_start, settings.onset_step, settings.onset_bisections);
     nlohmann::json critical = nlohmann::json::object();
     const dsem::OutputSettings &out = problem_->model().output;
     for (std::size_t r = 0; r < problem_->reaction_regions().size(); ++r)

@@ -85,9 +85,15 @@ namespace dsemfem
                    "true: after the linear analysis, the onset along the geometrically nonlinear path\n"
                    "(total-Lagrangian Saint Venant-Kirchhoff, full Gauss integration, Newton at increasing\n"
                    "pseudo-time, onset = first loss of positive definiteness of the tangent, by LDL^T\n"
-                   "inertia): marched from 0.9 x the first critical time in steps of 0.05 x, then bisected.\n"
+                   "inertia): marched from 'onset start' x the first critical time in steps of\n"
+                   "'onset step' x it, then bisected.\n"
                    "The like-for-like reference of a DSEM onset. Serial, prescribed displacements only (no\n"
                    "Loads); its element has no B-bar (set FEM/B-bar = false to compare with the linear).");
+    s.declare_real("onset start", 0.9, ParameterRange::open(0.0, 10.0),
+                   "First point of the finite-strain onset's march, over the linear critical time (below\n"
+                   "the onset: lower it when the run fails with 'indefinite already').");
+    s.declare_real("onset step", 0.05, ParameterRange::open(0.0, 1.0),
+                   "Step of the march (at most 40 steps), over the linear critical time.");
     s.declare_integer("onset bisections", 8, 1, 30, "Bisections of the finite-strain onset's bracket.");
     s.leave_subsection();
   }
@@ -255,6 +261,8 @@ namespace dsemfem
     s.buckling.tolerance = prm.get_double(buckling, "eigen tolerance");
     s.buckling.max_iterations = prm.get_integer(buckling, "max iterations");
     s.buckling.finite_strain_onset = prm.get_bool(buckling, "finite strain onset");
+    s.buckling.onset_start = prm.get_double(buckling, "onset start");
+    s.buckling.onset_step = prm.get_double(buckling, "onset step");
     s.buckling.onset_bisections = prm.get_integer(buckling, "onset bisections");
     return s;
   }

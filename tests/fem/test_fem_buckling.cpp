@@ -874,6 +874,9 @@ TEST(FiniteStrainOnset, StripWithAnInPlanePrebucklingPathBucklesAtTheLinearBuckl
   EXPECT_NEAR(linearised_load / linear, 1.0, 2e-3); // measured 0.99992
   EXPECT_NEAR(onset_load / linear, 1.0, 2e-3);       // measured 0.99934
   EXPECT_LT(nonlinear.bracket, 5e-3);
+  // A march that starts beyond the onset has no bracket: a diagnosis, not a wrong load.
+  fem::FiniteStrainOnset late(problem);
+  EXPECT_THROW(late.find_onset(1.6e-4, 1.0, 0.05, 1), dsem::RunFailure);
 }
 
 // Measurements for docs/validation.md (minutes): both cracks on the finer meshes.

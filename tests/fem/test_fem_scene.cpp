@@ -250,6 +250,8 @@ TEST(FemScene, BadBucklingInputExitsWithCode2)
     {"--set 'Analysis/type = dynamic'", "Analysis/type"},
     {"--set 'Buckling/finite strain onset = true'", "Loads"}, // the plate is loaded by pressures
     {"--set 'Buckling/onset bisections = 0'", "Buckling/onset bisections"},
+    {"--set 'Buckling/onset start = 0'", "Buckling/onset start"},
+    {"--set 'Buckling/onset step = 2'", "Buckling/onset step"},
   };
   for (const auto &[arguments, parameter] : cases)
     {
