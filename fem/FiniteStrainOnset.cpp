@@ -47,7 +47,13 @@ namespace fem
     const FEValuesExtractors::Vector displacement(0);
     const unsigned int n = fe.n_dofs_per_cell(), n_q = quadrature.size();
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<Tensor<2, 3>> grad_u(n_q), grad_phi(n), grad_phi_s(n);
+    std::vector<Tensor<2, 3>> grad_u(n_q);
+    // FE_Q^3 is primitive: shape function i moves component c_i only, with the scalar gradient
+    // g_i, so grad phi_i = e_{c_i} (x) g_i.
+    std::vector<unsigned int> component(n);
+    for (unsigned int i = 0; i < n; ++i)
+      component[i] = fe.system_to_component_index(i).first;
+    std::vector<Tensor<1, 3>> g(n), s_g(n);
     std::vector<SymmetricTensor<2, 3>> d_strain(n), d_stress(n);
     std::vector<Eigen::Triplet<double>> triplets;
     Vector<double> cell_force(n);
@@ -73,20 +79,22 @@ namespace fem
             const SymmetricTensor<2, 3> s = stress_of(green);
             const double jxw = values.JxW(q);
             energy += 0.5 * (s * green) * jxw;
-            // Variations: dE = sym(F^T G), dS = C : dE; r_i = S : dE_i,
-            // K_ij = (G_j S) : G_i + dS_j : dE_i.
+            // Variations with G_i = grad phi_i: dE_i = sym(F^T G_i) = sym(F_c (x) g_i) (F_c: row c_i
+            // of F), dS = C : dE; r_i = S : dE_i; K_ij = (G_j S) : G_i + dS_j : dE_i, whose
+            // initial-stress part is g_j . S g_i between equal components only.
             for (unsigned int i = 0; i < n; ++i)
               {
-                grad_phi[i] = values[displacement].gradient(i, q);
-                d_strain[i] = symmetrize(transpose(f) * grad_phi[i]);
+                g[i] = values.shape_grad(i, q);
+                d_strain[i] = symmetrize(outer_product(f[component[i]], g[i]));
                 d_stress[i] = stress_of(d_strain[i]);
-                grad_phi_s[i] = grad_phi[i] * Tensor<2, 3>(s);
+                s_g[i] = s * g[i];
                 cell_force(i) += (s * d_strain[i]) * jxw;
               }
             if (tangent)
               for (unsigned int i = 0; i < n; ++i)
                 for (unsigned int j = 0; j <= i; ++j)
-                  cell_matrix(i, j) += (scalar_product(grad_phi_s[j], grad_phi[i]) + d_stress[j] * d_strain[i]) * jxw;
+                  cell_matrix(i, j) +=
+                    ((component[i] == component[j] ? g[j] * s_g[i] : 0.0) + d_stress[j] * d_strain[i]) * jxw;
           }
         for (unsigned int i = 0; i < n; ++i)
           internal_force(dofs[i]) += cell_force(i);
