@@ -38,8 +38,8 @@ namespace fem
     u_.reinit(problem.n_dofs());
   }
 
-  double FiniteStrainOnset::assemble(const Vector<double> &u, Vector<double> &internal_force,
-                                     SparseMatrix *tangent) const
+  void FiniteStrainOnset::assemble(const Vector<double> &u, Vector<double> &internal_force,
+                                   SparseMatrix *tangent) const
   {
     const FESystem<3> &fe = problem_.fe();
     const QGauss<3> quadrature(fe.degree + 1);
@@ -59,7 +59,6 @@ namespace fem
     Vector<double> cell_force(n);
     FullMatrix<double> cell_matrix(n, n);
     internal_force.reinit(u.size());
-    double energy = 0;
     const SymmetricTensor<2, 3> identity = unit_symmetric_tensor<3>();
     auto stress_of = [&](const SymmetricTensor<2, 3> &e) { return lambda_ * trace(e) * identity + 2 * mu_ * e; };
 
@@ -78,7 +77,6 @@ namespace fem
             const SymmetricTensor<2, 3> green = 0.5 * (symmetrize(transpose(f) * f) - identity);
             const SymmetricTensor<2, 3> s = stress_of(green);
             const double jxw = values.JxW(q);
-            energy += 0.5 * (s * green) * jxw;
             // Variations with G_i = grad phi_i: dE_i = sym(F^T G_i) = sym(F_c (x) g_i) (F_c: row c_i
             // of F), dS = C : dE; r_i = S : dE_i; K_ij = (G_j S) : G_i + dS_j : dE_i, whose
             // initial-stress part is g_j . S g_i between equal components only.
@@ -117,7 +115,6 @@ namespace fem
         tangent->resize(u.size(), u.size());
         tangent->setFromTriplets(triplets.begin(), triplets.end());
       }
-    return energy;
   }
 
   unsigned int FiniteStrainOnset::n_negative(const SparseMatrix &k)
@@ -186,8 +183,7 @@ namespace fem
         reaction_norm = std::sqrt(reaction_norm);
         if (iteration == 0)
           first_residual = residual_norm;
-        // Converged: the free residual small against the reactions (or the first residual
-        // when nothing is reacted, e.g. pure dead loads).
+        // Converged: the free residual small against the reactions or the step's first residual.
         if (residual_norm <= 1e-9 * std::max(reaction_norm, first_residual) && iteration > 0)
           return true;
         Eigen::VectorXd du;

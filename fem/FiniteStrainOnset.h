@@ -61,9 +61,9 @@ namespace fem
   private:
     using SparseMatrix = Eigen::SparseMatrix<double>;
     // Internal force (all DoFs) and, if tangent, the tangent with constrained rows and columns
-    // replaced by the identity; returns the elastic energy.
-    double assemble(const dealii::Vector<double> &u, dealii::Vector<double> &internal_force,
-                    SparseMatrix *tangent) const;
+    // replaced by the identity.
+    void assemble(const dealii::Vector<double> &u, dealii::Vector<double> &internal_force,
+                  SparseMatrix *tangent) const;
     static unsigned int n_negative(const SparseMatrix &k);
     static bool positive_definite(const SparseMatrix &k);
     // One Newton solve at fixed prescribed values; false when it does not converge.

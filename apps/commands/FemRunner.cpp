@@ -407,7 +407,7 @@ namespace dsemfem
                                       {"bisections", settings.onset_bisections},
                                       {"reaction_forces", critical},
                                       {"model", "total-Lagrangian Saint Venant-Kirchhoff, full Gauss integration"},
-                                      {"criterion", "first loss of positive definiteness of the tangent (LDL^T inertia)"},
+                                      {"criterion", "first loss of positive definiteness of the tangent (its Cholesky fails)"},
                                       {"solve_s", seconds_since(start)}};
   }
 

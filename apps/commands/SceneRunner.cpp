@@ -20,6 +20,10 @@ namespace dsemfem
     if (scene.prm().get_bool({"Buckling"}, "enabled") && !(modules.fem && !modules.dsem && !modules.coupling))
       throw dsem::InputError("Buckling/enabled", "true", "false unless modules = fem (linear buckling is an FEM analysis)",
                              "scene '" + scene.file_name() + "'");
+    if (scene.prm().get_bool({"Buckling"}, "finite strain onset") && !scene.prm().get_bool({"Buckling"}, "enabled"))
+      throw dsem::InputError("Buckling/finite strain onset", "true",
+                             "false unless Buckling/enabled = true (it starts from the linear analysis)",
+                             "scene '" + scene.file_name() + "'");
     if (modules.dsem && !modules.fem)
       return DsemRunner::make(scene);
     if (modules.fem && !modules.coupling)

@@ -252,6 +252,7 @@ TEST(FemScene, BadBucklingInputExitsWithCode2)
     {"--set 'Buckling/onset bisections = 0'", "Buckling/onset bisections"},
     {"--set 'Buckling/onset start = 0'", "Buckling/onset start"},
     {"--set 'Buckling/onset step = 2'", "Buckling/onset step"},
+    {"--set 'Buckling/enabled = false' --set 'Buckling/finite strain onset = true'", "Buckling/finite strain onset"},
   };
   for (const auto &[arguments, parameter] : cases)
     {
