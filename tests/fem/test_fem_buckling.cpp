@@ -703,9 +703,9 @@ namespace
   double fem_cracked_reference(double crack) { return crack == 0.02 ? 949.232e6 : 218.046e6; }
 
   // The like-for-like reference of the nonlinear DSEM onset: the FEM onset along the
-  // geometrically nonlinear path (fem::FiniteStrainOnset) on 40 x 20 x 1 cells [Pa]
+  // geometrically nonlinear path (fem::FiniteStrainOnset) on 80 x 40 x 1 cells [Pa]
   // (FiniteStrainOnset.DISABLED_CrackedPlateFinerMeshes).
-  double fem_cracked_finite_strain_reference(double crack) { return crack == 0.02 ? 1063.60e6 : 227.34e6; }
+  double fem_cracked_finite_strain_reference(double crack) { return crack == 0.02 ? 1032.87e6 : 223.98e6; }
 
   // A DSEM onset of the quarter model (load, load parameter, bracket) over the FEM reference
   // `fem` [Pa], printed with its run time.
@@ -749,8 +749,8 @@ namespace
 } // namespace
 
 // Long (about 5-16 min each on one core): run with --gtest_also_run_disabled_tests. Measured
-// (docs/validation.md): c = 20 mm calibrated 1031.5 MPa = 0.970 x the FEM nonlinear onset (938 s;
-// 1.087 x the linear FEM); c = 40 mm calibrated 224.47 MPa = 0.987 x (711 s), uniform 506.5 MPa
+// (docs/validation.md): c = 20 mm calibrated 1031.5 MPa = 0.9987 x the FEM nonlinear onset (938 s;
+// 1.087 x the linear FEM); c = 40 mm calibrated 224.47 MPa = 1.0022 x (711 s), uniform 506.5 MPa
 // (364 s). The calibrated rule is held to the acceptance's 5%; the uniform rule, too stiff in
 // bending at 3 layers, to over-predicting by more than half (the strip: 2.26 x).
 TEST(CrackedPlateBuckling, DISABLED_DsemTangentOnsetCalibratedShortCrack)
