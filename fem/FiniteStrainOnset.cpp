@@ -254,13 +254,16 @@ namespace fem
     // Equilibrium at t (from the current state), which then brackets the onset from one side.
     auto probe = [&](double t) {
       equilibrate(t);
-      if (tangent_positive_definite())
+      const bool definite = tangent_positive_definite();
+      if (definite)
         {
           below = t;
           u_below = u_;
         }
       else
         above = t;
+      if (progress_)
+        progress_(t, definite, below, above);
     };
     for (unsigned int k = 0; k <= 40 && above == 0; ++k)
       probe(t_guess * (first + step * k));

@@ -23,6 +23,8 @@
 
 #include <Eigen/SparseCore>
 
+#include <functional>
+
 namespace fem
 {
   class FiniteStrainOnset
@@ -50,6 +52,11 @@ namespace fem
     // Internal force summed over the region's DoFs at the current state (the reaction there).
     dealii::Tensor<1, 3> reaction(const RegionSelection &region) const;
 
+    // Called after every equilibrium of find_onset: its time, whether the tangent there is
+    // positive definite, and the bracket so far (0 where a side is not known yet).
+    using Progress = std::function<void(double t, bool positive_definite, double below, double above)>;
+    void set_progress(Progress progress) { progress_ = std::move(progress); }
+
     // Marches from first x t_guess in steps of step x t_guess until the tangent at equilibrium
     // is indefinite (at most 40 steps), then bisects n_bisections times. Leaves the state at the
     // onset's time.
@@ -75,5 +82,6 @@ namespace fem
     dealii::Vector<double> u_;
     double time_ = 0;
     unsigned int n_solves_ = 0;
+    Progress progress_;
   };
 } // namespace fem

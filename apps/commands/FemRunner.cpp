@@ -386,6 +386,14 @@ namespace dsemfem
     const double t_linear = linear_factor * settings.reference_time;
     if (is_root_)
       folder.message("finite-strain onset: marching from " + format(settings.onset_start * t_linear) + " s ...");
+    // One line per equilibrium: an 80 x 40 x 1 Q2 plate takes about a minute for each.
+    onset_->set_progress([&](double t, bool definite, double below, double above) {
+      if (is_root_)
+        folder.message(dsem::format("  equilibrium at t = %.6g s (%.4f x linear): tangent ", t, t / t_linear) +
+                       (definite ? "positive definite" : "indefinite") +
+                       dsem::format("; onset in [%.6g, %.6g] s (%.3g min so far)", below, above,
+                                    seconds_since(start) / 60));
+    });
     const fem::FiniteStrainOnset::Onset onset =
       onset_->find_onset(t_linear, settings.onset_start, settings.onset_step, settings.onset_bisections);
     nlohmann::json critical = nlohmann::json::object();

@@ -229,6 +229,7 @@ TEST(FemScene, StripBucklingSceneWithTheFiniteStrainOnset)
   std::ifstream log_file(out / "log.txt");
   const std::string log((std::istreambuf_iterator<char>(log_file)), std::istreambuf_iterator<char>());
   EXPECT_NE(log.find("finite-strain onset at t ="), std::string::npos) << log;
+  EXPECT_NE(log.find("tangent indefinite; onset in ["), std::string::npos) << "a progress line per equilibrium";
   const nlohmann::json s = read_json(out / "summary.json");
   const nlohmann::json &o = s.at("finite_strain_onset");
   EXPECT_NEAR(o.at("over_linear").get<double>(), 1.0, 2e-3);
