@@ -84,8 +84,8 @@ namespace dsemfem
     s.declare_bool("finite strain onset", false,
                    "true: after the linear analysis, the onset along the geometrically nonlinear path\n"
                    "(total-Lagrangian Saint Venant-Kirchhoff, full Gauss integration, Newton at increasing\n"
-                   "pseudo-time, onset = first loss of positive definiteness of the tangent, by LDL^T\n"
-                   "inertia): marched from 'onset start' x the first critical time in steps of\n"
+                   "pseudo-time, onset = first loss of positive definiteness of the tangent: its\n"
+                   "Cholesky fails): marched from 'onset start' x the first critical time in steps of\n"
                    "'onset step' x it, then bisected.\n"
                    "The like-for-like reference of a DSEM onset. Serial, prescribed displacements only (no\n"
                    "Loads); its element has no B-bar (set FEM/B-bar = false to compare with the linear).");
