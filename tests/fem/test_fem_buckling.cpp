@@ -842,9 +842,11 @@ TEST(FiniteStrainOnset, CrackedPlateLinearisedIsTheLinearBucklingAndTheNonlinear
 {
   // The linearisation keeps the initial-displacement terms (linear in the pull) that the linear
   // buckling analysis leaves out: measured 0.9906 x the latter on the same element.
+  // The nonlinear path raises the onset by a mesh-independent 2.8% (1.0281, 1.0278 and 1.0280 on
+  // 20x10x1, 40x20x1 and 80x40x1; the lattice: 1.024).
   const FiniteStrainCrackedPlate r = fem_finite_strain_cracked(0.04, 20, 10, 3.2e-4);
   EXPECT_NEAR(r.linearised / r.linear_full, 1.0, 0.02);
-  EXPECT_GT(r.onset, r.linearised);
+  EXPECT_NEAR(r.onset / r.linearised, 1.028, 0.003);
 }
 
 TEST(FiniteStrainOnset, StripWithAnInPlanePrebucklingPathBucklesAtTheLinearBucklingLoad)
