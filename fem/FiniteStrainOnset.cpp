@@ -11,7 +11,6 @@
 #include <Eigen/SparseCholesky>
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 namespace fem
@@ -164,7 +163,7 @@ namespace fem
     return positive_definite(k);
   }
 
-  bool FiniteStrainOnset::newton(Vector<double> &u) const
+  bool FiniteStrainOnset::newton(Vector<double> &u, bool &definite) const
   {
     Vector<double> force;
     SparseMatrix k;
@@ -185,7 +184,11 @@ namespace fem
           first_residual = residual_norm;
         // Converged: the free residual small against the reactions or the step's first residual.
         if (residual_norm <= 1e-9 * std::max(reaction_norm, first_residual) && iteration > 0)
-          return true;
+          {
+            // k is the tangent at the equilibrium: its definiteness without another assembly.
+            definite = QuietCholesky(k).positive_definite();
+            return true;
+          }
         Eigen::VectorXd du;
         const QuietCholesky cholesky(k);
         if (cholesky.positive_definite())
@@ -212,6 +215,8 @@ namespace fem
     double reached = time_;
     double increment = t - time_;
     unsigned int n_halvings = 0;
+    if (!(reached < t))
+      definite_ = tangent_positive_definite();
     while (reached < t)
       {
         const double target = std::min(t, reached + increment);
@@ -219,7 +224,7 @@ namespace fem
         // Prescribed values at the target; the first Newton iteration spreads them.
         for (const auto &d : problem_.dirichlet_dofs())
           trial(d.dof) = problem_.prescribed_value(d, target);
-        if (newton(trial))
+        if (newton(trial, definite_))
           {
             u = trial;
             reached = target;
@@ -254,7 +259,7 @@ namespace fem
     // Equilibrium at t (from the current state), which then brackets the onset from one side.
     auto probe = [&](double t) {
       equilibrate(t);
-      const bool definite = tangent_positive_definite();
+      const bool definite = definite_;
       if (definite)
         {
           below = t;

@@ -73,14 +73,16 @@ namespace fem
                   SparseMatrix *tangent) const;
     static unsigned int n_negative(const SparseMatrix &k);
     static bool positive_definite(const SparseMatrix &k);
-    // One Newton solve at fixed prescribed values; false when it does not converge.
-    bool newton(dealii::Vector<double> &u) const;
+    // One Newton solve at fixed prescribed values; false when it does not converge. On
+    // convergence `definite` tells whether the tangent at the equilibrium is positive definite.
+    bool newton(dealii::Vector<double> &u, bool &definite) const;
 
     SolidMechanicsProblem &problem_;
     double lambda_ = 0, mu_ = 0;
     std::vector<bool> constrained_;
     dealii::Vector<double> u_;
     double time_ = 0;
+    bool definite_ = true; // the tangent at the last equilibrium is positive definite
     unsigned int n_solves_ = 0;
     Progress progress_;
   };
