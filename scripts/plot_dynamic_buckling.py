@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Plots and report.md of `dsemfem report dynamic-buckling` (called by the report itself).
 
-Reads REPORT_DIR/report.json and each rule's RULE/history.csv and RULE/fields.xdmf (+ fields.h5);
-writes load_shortening.png, displacement_time.png, shapes_<rule>.png and report.md into
+Reads REPORT_DIR/report.json and each run's history (RULE/history.csv, or for runs analysed with
+--existing the merged history_RULE.csv) and fields (RULE/fields.xdmf + fields.h5, or the last folder
+of the existing run); writes load_shortening.png, displacement_time.png, shapes_<rule>.png and report.md into
 REPORT_DIR.
 
     /usr/bin/python3 scripts/plot_dynamic_buckling.py runs/dynamic_buckling
@@ -122,7 +123,8 @@ def plot_shapes(out, run, run_dir, n_shapes=6):
 def main(out):
     with open(os.path.join(out, "report.json")) as f:
         report = json.load(f)
-    histories = {r["rule"]: read_history(os.path.join(out, r["folder"], "history.csv")) for r in report["runs"]}
+    histories = {r["rule"]: read_history(os.path.join(out, r.get("history", os.path.join(r["folder"], "history.csv"))))
+                 for r in report["runs"]}
     plot_load(out, report, histories)
     plot_displacements(out, report, histories)
     shapes = [plot_shapes(out, r, os.path.join(out, r["folder"])) for r in report["runs"]]
@@ -145,11 +147,24 @@ def main(out):
     for r in report["runs"]:
         first = r.get("first_peak_load")
         lines.append(
-            f"| {r['rule']} | {r['spheres']} | {r['steps']} | {r['wall_s']:.0f} | "
+            f"| {r['rule']} | {r['spheres']} | {r['steps']:.0f} | "
+            + ("" if r.get("wall_s_complete", True) else "≥ ") + f"{r['wall_s']:.0f} | "
             + (f"{first / 1e3:.2f} | {first / squash:.3f} | " if first else "— | — | ")
             + (f"{first / fem:.3f}" if first and fem else "—")
             + f" | {r['n_peaks']} | {'yes' if r['peaks_decreasing'] else 'no'} | {r['max_contacts']:.0f} | "
             f"{r['max_overlap_over_radius']:.4f} | {r['balance_error_max']:.1e} |")
+    for r in report["runs"]:
+        if "segments" in r:
+            lines += ["", f"The {r['rule']} run was analysed from {len(r['segments'])} run folder(s), each continued "
+                      "from a checkpoint of the one before (`dsemfem run --restart`):", "",
+                      "| folder | first time [ms] | last time [ms] | run time [s] |", "|---|---|---|---|"]
+            for g in r["segments"]:
+                wall = "stopped (not known)" if g["wall_s"] is None else f"{g['wall_s']:.0f}"
+                lines.append(f"| `{g['folder']}` | {1e3 * g['first_time']:.3f} | {1e3 * g['last_time']:.3f} | {wall} |")
+        if r["history_rows_with_contact"]:
+            lines += ["", f"{r['rule']}: contact in {r['history_rows_with_contact']} of {r['history_rows']} history "
+                      f"rows from t = {1e3 * r['first_contact_time']:.3f} ms, at most {r['max_contacts']:.0f} pairs, "
+                      f"largest overlap {100 * r['max_overlap_over_radius']:.2f}% of r."]
     lines += ["", "## Peaks", "", "| rule | peak | time [ms] | shortening [mm] | load [kN] | unsmoothed max [kN] |",
               "|---|---|---|---|---|---|"]
     for r in report["runs"]:
@@ -160,8 +175,8 @@ def main(out):
               "![deflection and shortening against time](displacement_time.png)", ""]
     for name, times in shapes:
         lines += [f"![deformed shapes]({name})", ""]
-    lines += [f"Report time {report['elapsed_s']:.0f} s. Numbers: report.json, peaks.csv; fields: RULE/fields.xdmf "
-              "(ParaView)."]
+    lines += [f"Report time {report['elapsed_s']:.0f} s. Numbers: report.json, peaks.csv; fields: "
+              + ", ".join(f"`{os.path.join(r['folder'], 'fields.xdmf')}`" for r in report["runs"]) + " (ParaView)."]
     with open(os.path.join(out, "report.md.tmp"), "w") as f:
         f.write("\n".join(lines) + "\n")
     os.replace(os.path.join(out, "report.md.tmp"), os.path.join(out, "report.md"))

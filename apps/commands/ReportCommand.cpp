@@ -51,6 +51,10 @@ namespace dsemfem
         "override a scene parameter for every run: 'Subsection/Parameter name = value' (repeatable)")(
         "rules", po::value<std::string>()->default_value("uniform,calibrated"),
         "DSEM boundary rules, one dynamic run each, comma-separated (uniform, cell, seed, calibrated)")(
+        "existing", po::value<std::vector<std::string>>()->composing(),
+        "analyse runs made earlier instead of running: RULE=FOLDER[,FOLDER...] (repeatable, one per rule; "
+        "a chain of dsemfem run folders each continued with --restart from a checkpoint of the one before, "
+        "the last one completed; replaces --rules)")(
         "smoothing", po::value<double>()->default_value(2e-5),
         "moving-average window [s] of the load before the peaks are found (a few wave transits "
         "of the strip; 0: none)")(
@@ -84,7 +88,9 @@ namespace dsemfem
                     << "at constant velocity with DSEM (j2, contact), once per boundary rule; finds the peaks of\n"
                     << "the platen load against shortening and sets the first against the squash load and the FEM\n"
                     << "linear buckling load (docs/validation.md). Writes report.md, PNG plots, peaks.csv,\n"
-                    << "report.json and one run folder per rule into the report folder.\n\n"
+                    << "report.json and one run folder per rule into the report folder. With --existing it\n"
+                    << "analyses runs made earlier instead (a long crush continued with dsemfem run --restart in\n"
+                    << "several folders is merged into one history).\n\n"
                     << options << "\n";
           return dsem::exit_success;
         }
@@ -93,6 +99,23 @@ namespace dsemfem
       if (vm.count("set"))
         o.overrides = vm["set"].as<std::vector<std::string>>();
       o.rules = split(vm["rules"].as<std::string>());
+      if (vm.count("existing"))
+        {
+          if (!vm["rules"].defaulted())
+            throw dsem::InputError("--rules", vm["rules"].as<std::string>(),
+                                   "not with --existing (the existing runs name their rules)");
+          for (const std::string &entry : vm["existing"].as<std::vector<std::string>>())
+            {
+              const std::size_t equals = entry.find('=');
+              if (equals == std::string::npos || equals == 0 || equals + 1 == entry.size())
+                throw dsem::InputError("--existing", entry, "RULE=FOLDER[,FOLDER...]");
+              DynamicBucklingReport::Options::ExistingRun run;
+              run.rule = entry.substr(0, equals);
+              for (const std::string &folder : split(entry.substr(equals + 1)))
+                run.folders.emplace_back(folder);
+              o.existing_runs.push_back(run);
+            }
+        }
       o.smoothing_window = vm["smoothing"].as<double>();
       o.peak_drop = vm["peak-drop"].as<double>();
       const std::string fem = vm["fem"].as<std::string>();

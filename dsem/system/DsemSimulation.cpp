@@ -244,7 +244,9 @@ namespace dsem
                            {"balance_error_max", max_balance_error}};
     summary["broken_bonds"] = s.n_broken_bonds();
     summary["max_contact_overlap"] = integrator.max_contact_overlap();
-    summary["sphere_steps_per_second"] = seconds > 0 ? n_steps * double(s.n_spheres()) / seconds : 0.0;
+    // The steps this process ran (a restart runs from the checkpoint's step on).
+    const double steps_run = double(n_steps - (first_step - 1));
+    summary["sphere_steps_per_second"] = seconds > 0 ? steps_run * double(s.n_spheres()) / seconds : 0.0;
     nlohmann::json probes, reaction_json;
     for (const auto &p : output.probes())
       probes[p.name] = vector_json(output.mean_displacement(p, u_));

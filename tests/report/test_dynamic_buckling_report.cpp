@@ -7,8 +7,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace
 {
@@ -71,4 +75,114 @@ TEST(DynamicBucklingReport, BadOptionsExitWithCode2AndWriteNothing)
       EXPECT_EQ(result.exit_code, 2) << bad << "\n" << result.output;
       EXPECT_FALSE(fs::exists(out)) << bad;
     }
+}
+
+namespace
+{
+  // The strip on 2 layers (L = 2 mm, 2 142 spheres; the cell rule, calibrated needs 3): a few
+  // seconds to 1.6 ms.
+  const std::string coarse_strip = " -s 'DSEM/layers = 2' -s 'DSEM/boundary rule = cell' -s 'Output/field times = ' "
+                                   "-s 'Output/field outputs = 2'";
+
+  std::vector<double> csv_column(const fs::path &file, const std::string &name)
+  {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    std::stringstream header(line);
+    std::size_t index = 0;
+    for (std::string cell; std::getline(header, cell, ',') && cell != name;)
+      ++index;
+    std::vector<double> values;
+    while (std::getline(in, line))
+      {
+        std::stringstream row(line);
+        std::string cell;
+        for (std::size_t k = 0; k <= index; ++k)
+          std::getline(row, cell, ',');
+        values.push_back(std::stod(cell));
+      }
+    return values;
+  }
+} // namespace
+
+// A run continued by `dsemfem run --restart` in a second folder, analysed with --existing, gives
+// the report of the same run made in one go: the histories merged at the restart, the same peaks.
+TEST(DynamicBucklingReport, ExistingRestartChainIsAnalysedAsOneRun)
+{
+  const fs::path first = temporary_path("dynamic_buckling_chain_a"), second = temporary_path("dynamic_buckling_chain_b"),
+                 whole = temporary_path("dynamic_buckling_chain_whole"),
+                 chain_report = temporary_path("dynamic_buckling_chain_report"),
+                 whole_report = temporary_path("dynamic_buckling_whole_report");
+  const std::string scene = std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/strip_dynamic_buckling.prm";
+  auto result = run_dsemfem("run " + scene + coarse_strip + " -s 'Analysis/end time = 8e-4' --quiet --force -o " +
+                            first.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  result = run_dsemfem("run " + scene + coarse_strip + " -s 'Analysis/end time = 1.6e-3' --quiet --force -o " +
+                       second.string() + " --restart " + (first / "checkpoint.h5").string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  result = run_dsemfem("run " + scene + coarse_strip + " -s 'Analysis/end time = 1.6e-3' --quiet --force -o " +
+                       whole.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+
+  result = run_dsemfem("report dynamic-buckling --fem off --force --existing cell=" + first.string() + "," +
+                       second.string() + " --out " + chain_report.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  result = run_dsemfem("report dynamic-buckling --fem off --force --existing cell=" + whole.string() + " --out " +
+                       whole_report.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  for (const char *file : {"report.md", "load_shortening.png", "shapes_cell.png", "history_cell.csv"})
+    EXPECT_TRUE(fs::exists(chain_report / file)) << file;
+
+  // The merged history: the first run's rows before the restart's first time, then the second's.
+  const std::vector<double> t = csv_column(chain_report / "history_cell.csv", "time");
+  const std::vector<double> t_first = csv_column(first / "history.csv", "time");
+  const std::vector<double> t_second = csv_column(second / "history.csv", "time");
+  ASSERT_FALSE(t.empty());
+  EXPECT_EQ(t.front(), 0.0);
+  EXPECT_EQ(t.back(), t_second.back());
+  EXPECT_TRUE(std::is_sorted(t.begin(), t.end()) && std::adjacent_find(t.begin(), t.end()) == t.end());
+  const std::size_t n_before =
+    std::lower_bound(t_first.begin(), t_first.end(), t_second.front()) - t_first.begin();
+  EXPECT_EQ(t.size(), n_before + t_second.size());
+
+  const nlohmann::json chain = read_json(chain_report / "report.json")["runs"][0];
+  const nlohmann::json one = read_json(whole_report / "report.json")["runs"][0];
+  ASSERT_EQ(chain["segments"].size(), 2u);
+  EXPECT_EQ(one["segments"].size(), 1u);
+  // The same run up to the time step (the first run's end time sets the chain's: < 1e-3 apart).
+  EXPECT_NEAR(chain["steps"].get<double>(), one["steps"].get<double>(), 1e-3 * one["steps"].get<double>());
+  ASSERT_GE(one["n_peaks"].get<int>(), 1) << one.dump(1);
+  ASSERT_EQ(chain["n_peaks"], one["n_peaks"]);
+  for (std::size_t k = 0; k < one["peaks"].size(); ++k)
+    EXPECT_NEAR(chain["peaks"][k]["load"].get<double>(), one["peaks"][k]["load"].get<double>(),
+                1e-3 * one["peaks"][k]["load"].get<double>())
+      << k;
+  EXPECT_NEAR(chain["max_deflection"].get<double>(), one["max_deflection"].get<double>(),
+              1e-3 * one["max_deflection"].get<double>());
+  EXPECT_TRUE(chain["wall_s_complete"].get<bool>());
+  EXPECT_EQ(chain["folder"].get<std::string>(), fs::relative(second, chain_report).string());
+
+  // Bad chains write nothing and exit with 2: the wrong order, another rule, --rules beside it,
+  // the report folder inside a run, a stopped run last.
+  const fs::path bad_out = temporary_path("dynamic_buckling_chain_bad");
+  fs::remove_all(bad_out);
+  for (const std::string &bad : std::vector<std::string>{
+         "--existing cell=" + second.string() + "," + first.string(), "--existing uniform=" + whole.string(),
+        "--existing cell=" + whole.string() + " --rules cell", "--existing cell",
+        "--existing cell=" + whole.string() + ",/nonexistent/run"})
+    {
+      result = run_dsemfem("report dynamic-buckling --fem off " + bad + " --out " + bad_out.string());
+      EXPECT_EQ(result.exit_code, 2) << bad << "\n" << result.output;
+      EXPECT_FALSE(fs::exists(bad_out)) << bad;
+    }
+  result = run_dsemfem("report dynamic-buckling --fem off --existing cell=" + whole.string() + " --out " +
+                       (whole / "report").string());
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_FALSE(fs::exists(whole / "report"));
+  fs::rename(second / "summary.json", second / "summary.json.stopped");
+  result = run_dsemfem("report dynamic-buckling --fem off --existing cell=" + first.string() + "," +
+                       second.string() + " --out " + bad_out.string());
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_FALSE(fs::exists(bad_out));
 }
