@@ -51,6 +51,18 @@ def snapshots(run_dir):
     return out
 
 
+def run_snapshots(out, run):
+    """(time, fields.h5 path, position dataset, plastic strain dataset) of a run: of its folder, or of
+    every folder of a restart chain, each up to the first time of the next."""
+    folders = [(s["folder"], s["first_time"]) for s in run["segments"]] if "segments" in run else [(run["folder"], 0)]
+    shots = []
+    for k, (folder, _) in enumerate(folders):
+        end = folders[k + 1][1] if k + 1 < len(folders) else float("inf")
+        directory = os.path.join(out, folder)
+        shots += [(t, os.path.join(directory, "fields.h5"), pos, eps) for t, pos, eps in snapshots(directory) if t < end]
+    return shots
+
+
 def plot_load(out, report, histories):
     fig, ax = plt.subplots(figsize=(8, 5))
     window = report["smoothing_window_s"]
@@ -94,23 +106,24 @@ def plot_displacements(out, report, histories):
     plt.close(fig)
 
 
-def plot_shapes(out, run, run_dir, n_shapes=6):
+def plot_shapes(out, run, n_shapes=6):
     """Side views (x-z) of the deformed strip at the snapshots spread over the run."""
-    shots = snapshots(run_dir)
+    shots = run_snapshots(out, run)
     if len(shots) > n_shapes:
         pick = np.unique(np.linspace(0, len(shots) - 1, n_shapes).round().astype(int))
         shots = [shots[i] for i in pick]
-    fig, axes = plt.subplots(len(shots), 1, figsize=(8, 1.6 * len(shots)), sharex=True, squeeze=False)
-    with h5py.File(os.path.join(run_dir, "fields.h5"), "r") as f:
-        for ax, (time, pos, eps) in zip(axes[:, 0], shots):
+    # Each view its own x range: a crushed strip is a fraction of its length wide.
+    fig, axes = plt.subplots(len(shots), 1, figsize=(8, 1.9 * len(shots)), squeeze=False)
+    for ax, (time, file, pos, eps) in zip(axes[:, 0], shots):
+        with h5py.File(file, "r") as f:
             x = f[pos][()]
             c = f[eps][()] if eps else np.zeros(len(x))
-            sc = ax.scatter(1e3 * x[:, 0], 1e3 * x[:, 2], c=c, s=1.5, cmap="viridis", vmin=0,
-                            vmax=max(1e-3, float(c.max())))
-            ax.set_aspect("equal")
-            ax.set_ylabel("z [mm]")
-            ax.set_title(f"t = {1e3 * time:.3f} ms", fontsize=8, loc="left")
-            fig.colorbar(sc, ax=ax, fraction=0.03, pad=0.01, label="eq. plastic strain")
+        sc = ax.scatter(1e3 * x[:, 0], 1e3 * x[:, 2], c=c, s=1.5, cmap="viridis", vmin=0,
+                        vmax=max(1e-3, float(c.max())))
+        ax.set_aspect("equal")
+        ax.set_ylabel("z [mm]")
+        ax.set_title(f"t = {1e3 * time:.3f} ms", fontsize=8, loc="left")
+        fig.colorbar(sc, ax=ax, fraction=0.03, pad=0.01, label="eq. plastic strain")
     axes[-1, 0].set_xlabel("x [mm]")
     fig.suptitle(f"Deformed shapes, side view, {run['rule']} rule", fontsize=10)
     fig.tight_layout()
@@ -127,7 +140,7 @@ def main(out):
                  for r in report["runs"]}
     plot_load(out, report, histories)
     plot_displacements(out, report, histories)
-    shapes = [plot_shapes(out, r, os.path.join(out, r["folder"])) for r in report["runs"]]
+    shapes = [plot_shapes(out, r) for r in report["runs"]]
 
     squash = report["squash_load"]
     fem = report.get("fem_buckling", {}).get("critical_load")
