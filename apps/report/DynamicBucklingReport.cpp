@@ -43,12 +43,14 @@ namespace dsemfem
         h.columns[name];
       while (std::getline(in, line))
         {
+          std::vector<double> cells;
           std::stringstream row(line);
-          std::size_t k = 0;
-          for (std::string cell; std::getline(row, cell, ',') && k < h.names.size(); ++k)
-            h.columns[h.names[k]].push_back(std::strtod(cell.c_str(), nullptr));
-          for (; k < h.names.size(); ++k) // a row cut short (a run stopped while writing it)
-            h.columns[h.names[k]].push_back(std::nan(""));
+          for (std::string cell; cells.size() < h.names.size() && std::getline(row, cell, ',');)
+            cells.push_back(std::strtod(cell.c_str(), nullptr));
+          if (cells.size() < h.names.size()) // a row cut short: a run stopped while writing it
+            continue;
+          for (std::size_t k = 0; k < cells.size(); ++k)
+            h.columns[h.names[k]].push_back(cells[k]);
         }
       return h;
     }
@@ -272,11 +274,8 @@ namespace dsemfem
       }
     const History &h = data.history;
     for (double e : column(h, "balance_error", data.history_file))
-      if (std::isfinite(e))
-        balance = std::max(balance, std::abs(e));
-    for (double o : column(h, "max_contact_overlap", data.history_file))
-      if (std::isfinite(o))
-        overlap = std::max(overlap, o);
+      balance = std::max(balance, std::abs(e));
+    overlap = std::max(overlap, max_of(column(h, "max_contact_overlap", data.history_file)));
     const std::vector<double> &steps = column(h, "step", data.history_file);
     const std::vector<double> &plastic = column(h, "plastic_work", data.history_file);
     data.figures = {{"spheres", s.at("dsem").at("n_spheres")},
