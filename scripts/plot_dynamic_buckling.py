@@ -2,9 +2,9 @@
 """Plots and report.md of `dsemfem report dynamic-buckling` (called by the report itself).
 
 Reads REPORT_DIR/report.json and each run's history (RULE/history.csv, or for runs analysed with
---existing the merged history_RULE.csv) and fields (RULE/fields.xdmf + fields.h5, or the last folder
-of the existing run); writes load_shortening.png, displacement_time.png, shapes_<rule>.png and report.md into
-REPORT_DIR.
+--existing the merged history_RULE.csv) and fields (RULE/fields.xdmf + fields.h5, or those of every
+folder of an existing run); writes load_shortening.png, displacement_time.png, shapes_<rule>.png and
+report.md into REPORT_DIR.
 
     /usr/bin/python3 scripts/plot_dynamic_buckling.py runs/dynamic_buckling
 """
