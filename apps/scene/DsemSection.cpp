@@ -71,6 +71,10 @@ namespace dsemfem
                    "Penalty stiffness as a multiple of the interior edge-spring stiffness kn.");
     s.declare_integer("max contacts per sphere", 6, 1, 12,
                       "Contacts per sphere the stable time step allows for (rigorous up to this many).");
+    s.declare_real("neighbour skin", 0.3, ParameterRange::closed(0.0, 2.0),
+                   "How much farther than 2r the contact neighbour list looks, in units of the lattice\n"
+                   "spacing L; the list is rebuilt when a sphere has moved half of it. Changes the cost,\n"
+                   "not the result (0 rebuilds it at every evaluation).");
     s.leave_subsection();
 
     s.enter_subsection("Static solver");
@@ -127,6 +131,7 @@ namespace dsemfem
     d.contact = prm.get_bool(co, "enabled");
     d.contact_stiffness_factor = prm.get_double(co, "stiffness factor");
     d.max_contacts = static_cast<unsigned int>(prm.get_integer(co, "max contacts per sphere"));
+    d.contact_skin = prm.get_double(co, "neighbour skin");
 
     const std::vector<std::string> st{"DSEM", "Static solver"};
     d.static_method = prm.get(st, "method") == "newton" ? dsem::StaticMethod::newton : dsem::StaticMethod::dynamic_relaxation;

@@ -1,13 +1,14 @@
 #include "dsem/contact/PenaltyContact.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
 namespace dsem
 {
-  PenaltyContact::PenaltyContact(const CubicLattice &lattice, double stiffness)
-    : lattice_(lattice), stiffness_(stiffness), contact_distance_(lattice.spacing())
+  PenaltyContact::PenaltyContact(const CubicLattice &lattice, double stiffness, double skin)
+    : lattice_(lattice), stiffness_(stiffness), contact_distance_(lattice.spacing()), skin_(skin)
   {}
 
   bool PenaltyContact::bonded(std::size_t a, std::size_t b) const
@@ -27,11 +28,42 @@ namespace dsem
     return false;
   }
 
-  template <class Visit>
-  void PenaltyContact::for_each_pair(const VectorField &u, Visit &&visit) const
+  std::array<double, 3> PenaltyContact::separation(std::size_t s, std::size_t t, const VectorField &u) const
+  {
+    // The reference offset is a lattice vector: from the grid indices, without the round-off of
+    // differencing two absolute positions.
+    const auto gs = lattice_.grid_index(s), gt = lattice_.grid_index(t);
+    const double L = lattice_.spacing();
+    return {{(gt[0] - gs[0]) * L + (u.x[t] - u.x[s]), (gt[1] - gs[1]) * L + (u.y[t] - u.y[s]),
+             (gt[2] - gs[2]) * L + (u.z[t] - u.z[s])}};
+  }
+
+  void PenaltyContact::update_list(const VectorField &u) const
+  {
+    if (listed_ && listed_revision_ == lattice_.bond_revision() && listed_u_.size() == u.size())
+      {
+        const std::size_t n = u.size();
+        const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
+        const double *lx = listed_u_.x.data(), *ly = listed_u_.y.data(), *lz = listed_u_.z.data();
+        double moved2 = 0;
+#pragma omp simd reduction(max : moved2)
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            const double dx = ux[s] - lx[s], dy = uy[s] - ly[s], dz = uz[s] - lz[s];
+            moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
+          }
+        // A pair closer than 2r now was closer than 2r + skin at the build if neither sphere
+        // moved more than skin / 2.
+        if (moved2 <= 0.25 * skin_ * skin_)
+          return;
+      }
+    build_list(u);
+  }
+
+  void PenaltyContact::build_list(const VectorField &u) const
   {
     const std::size_t n = lattice_.n_spheres();
-    const double h = contact_distance_;
+    const double h = contact_distance_ + skin_;
     std::array<double, 3> lo{{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                               std::numeric_limits<double>::max()}};
     std::array<double, 3> hi{{-lo[0], -lo[1], -lo[2]}};
@@ -46,7 +78,8 @@ namespace dsem
     std::array<long, 3> bins;
     for (int d = 0; d < 3; ++d)
       bins[d] = std::max<long>(1, static_cast<long>((hi[d] - lo[d]) / h) + 1);
-    // Counting sort of the spheres into bins (a linked-cell list without pointers).
+    // Counting sort of the spheres into bins of size 2r + skin (a linked-cell list without
+    // pointers): a listed pair lies in the same or a neighbouring bin.
     const std::size_t n_bins = static_cast<std::size_t>(bins[0] * bins[1] * bins[2]);
     std::vector<std::size_t> start(n_bins + 1, 0), order(n), bin_of(n);
     for (std::size_t s = 0; s < n; ++s)
@@ -63,6 +96,7 @@ namespace dsem
     for (std::size_t s = 0; s < n; ++s)
       order[fill[bin_of[s]]++] = s;
     const double h2 = h * h;
+    pairs_.clear();
     for (std::size_t s = 0; s < n; ++s)
       {
         const std::size_t b = bin_of[s];
@@ -81,13 +115,30 @@ namespace dsem
                     const std::size_t t = order[k];
                     if (t <= s)
                       continue;
-                    const double r[3] = {x[t][0] - x[s][0], x[t][1] - x[s][1], x[t][2] - x[s][2]};
-                    const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                    if (d2 >= h2 || bonded(s, t))
-                      continue;
-                    visit(s, t, r, std::sqrt(d2));
+                    const auto r = separation(s, t, u);
+                    if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < h2 && !bonded(s, t))
+                      pairs_.push_back({{s, t}});
                   }
               }
+      }
+    std::sort(pairs_.begin(), pairs_.end());
+    listed_u_ = u;
+    listed_revision_ = lattice_.bond_revision();
+    listed_ = true;
+    ++n_list_builds_;
+  }
+
+  template <class Visit>
+  void PenaltyContact::for_each_pair(const VectorField &u, Visit &&visit) const
+  {
+    update_list(u);
+    const double h2 = contact_distance_ * contact_distance_;
+    for (const auto &[s, t] : pairs_)
+      {
+        const auto r = separation(s, t, u);
+        const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        if (d2 < h2)
+          visit(s, t, r.data(), std::sqrt(d2));
       }
   }
 

@@ -44,6 +44,7 @@ namespace dsem
 
   void CubicLattice::create_bonds(const BondPredicate &keep)
   {
+    ++bond_revision_;
     n_bonds_ = 0;
     for (std::size_t s = 0; s < n_spheres_; ++s)
       {
@@ -85,6 +86,7 @@ namespace dsem
       return;
     state = 0;
     --n_bonds_;
+    ++bond_revision_;
     std::array<std::size_t, 4> cells;
     const int n = cells_of_bond(s, d, cells);
     for (int c = 0; c < n; ++c)

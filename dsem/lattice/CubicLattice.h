@@ -73,6 +73,9 @@ namespace dsem
     bool geometric_cell(std::size_t s) const;
 
     std::size_t n_bonds() const { return n_bonds_; }
+    // Counts create_bonds and remove_bond calls: whoever caches something that depends on the
+    // bond set (the contact neighbour list) compares it.
+    std::size_t bond_revision() const { return bond_revision_; }
     std::size_t n_cells() const { return n_cells_; }
     int n_neighbours(std::size_t s) const;
     SphereClass sphere_class(std::size_t s) const { return sphere_class_from_bond_count(n_neighbours(s)); }
@@ -99,5 +102,6 @@ namespace dsem
     std::vector<std::uint8_t> cell_state_;
     std::size_t n_bonds_ = 0;
     std::size_t n_cells_ = 0;
+    std::size_t bond_revision_ = 0;
   };
 } // namespace dsem

@@ -52,6 +52,7 @@ namespace dsem
     bool contact = false;
     double contact_stiffness_factor = 1.0;
     unsigned int max_contacts = 6;
+    double contact_skin = 0.3; // contact neighbour list reach beyond 2r, in L (cost only)
 
     StaticMethod static_method = StaticMethod::newton;
     double static_tolerance = 1e-10; // residual norm relative to the force scale

@@ -51,7 +51,8 @@ namespace dsem
     if (model_.material.plasticity == PlasticityModel::j2)
       plasticity_ = std::make_unique<SpherePlasticity>(*lattice_, model_.material);
     if (settings_.contact)
-      contact_ = std::make_unique<PenaltyContact>(*lattice_, settings_.contact_stiffness_factor * k.kn_edge);
+      contact_ = std::make_unique<PenaltyContact>(*lattice_, settings_.contact_stiffness_factor * k.kn_edge,
+                                                  settings_.contact_skin * lattice_->spacing());
     build_masses();
     build_constraints();
     build_loads();

@@ -2,6 +2,7 @@
 // against LEFM under refinement, a notched bar that fails at its notch (and whose broken bonds
 // stay broken), blocks pushed together and an elastic impact with penalty contact.
 #include "DsemTestSupport.h"
+#include "dsem/contact/PenaltyContact.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/model/CentreCrackLefm.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
@@ -11,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 using namespace dsem;
 
@@ -254,6 +256,115 @@ TEST(Contact, ElasticImpactConservesEnergy)
   EXPECT_LT(worst, 0.02 * initial);
   EXPECT_LT(left_momentum, 0.0);
   EXPECT_LT(integrator.max_contact_overlap(), 0.05 * 0.5 * L);
+}
+
+namespace
+{
+  // Contact forces by testing every pair of spheres (the oracle for the neighbour list).
+  VectorField all_pairs_contact_forces(const CubicLattice &lattice, const VectorField &u, double k,
+                                       std::size_t &n_contacts)
+  {
+    const double L = lattice.spacing();
+    VectorField f(lattice.n_spheres());
+    n_contacts = 0;
+    for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+      for (std::size_t t = s + 1; t < lattice.n_spheres(); ++t)
+        {
+          const auto gs = lattice.grid_index(s), gt = lattice.grid_index(t);
+          bool bonded = false;
+          for (int d = 0; d < CubicLattice::n_directions; ++d)
+            {
+              const auto &e = CubicLattice::directions()[d];
+              if (gt[0] - gs[0] == e[0] && gt[1] - gs[1] == e[1] && gt[2] - gs[2] == e[2])
+                bonded = lattice.has_bond(s, d);
+              if (gs[0] - gt[0] == e[0] && gs[1] - gt[1] == e[1] && gs[2] - gt[2] == e[2])
+                bonded = lattice.has_bond(t, d);
+            }
+          const double r[3] = {(gt[0] - gs[0]) * L + u.x[t] - u.x[s], (gt[1] - gs[1]) * L + u.y[t] - u.y[s],
+                               (gt[2] - gs[2]) * L + u.z[t] - u.z[s]};
+          const double d = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+          if (bonded || d >= L || d <= 0)
+            continue;
+          ++n_contacts;
+          const double scale = k * (L - d) / d;
+          f.x[t] += scale * r[0], f.y[t] += scale * r[1], f.z[t] += scale * r[2];
+          f.x[s] -= scale * r[0], f.y[s] -= scale * r[1], f.z[s] -= scale * r[2];
+        }
+    return f;
+  }
+
+  double largest_difference(const VectorField &a, const VectorField &b)
+  {
+    double worst = 0;
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t s = 0; s < a.size(); ++s)
+        worst = std::max(worst, std::abs(a.component(c)[s] - b.component(c)[s]));
+    return worst;
+  }
+} // namespace
+
+// The Verlet list must find every pair the all-pairs search finds while the spheres drift, be
+// reused while they move little, be rebuilt when they move more than half the skin, and see a
+// bond removed since it was built.
+TEST(Contact, NeighbourListFindsWhatTheAllPairsSearchFinds)
+{
+  const double L = 1e-3, k = 1e6;
+  CubicLattice lattice({{7, 6, 5}}, L, {{0, 0, 0}}, GeometryConvention::centres);
+  // A crack plane between x = 3 and 4: bonds crossing it never exist.
+  lattice.create_bonds([&](std::size_t a, std::size_t b) {
+    return (lattice.grid_index(a)[0] <= 3) == (lattice.grid_index(b)[0] <= 3);
+  });
+  const double skin = 0.3 * L;
+  PenaltyContact contact(lattice, k, skin), every_time(lattice, k, 0.0); // the latter rebuilt at each call
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> jitter(-0.25 * L, 0.25 * L);
+  VectorField u(lattice.n_spheres()), drift(lattice.n_spheres());
+  for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+    {
+      // The crack faces pushed into each other, plus a random field: many contacts.
+      const double push = lattice.grid_index(s)[0] <= 3 ? 0.2 * L : -0.2 * L;
+      u.x[s] = push + jitter(random), u.y[s] = jitter(random), u.z[s] = jitter(random);
+      drift.x[s] = 1e-3 * jitter(random), drift.y[s] = 1e-3 * jitter(random), drift.z[s] = 1e-3 * jitter(random);
+    }
+  std::size_t most_contacts = 0;
+  const int n_evaluations = 400;
+  for (int step = 0; step < n_evaluations; ++step)
+    {
+      // Every sphere moves at most 2.5e-4 L per evaluation: half the skin (0.15 L) after >= 600 of
+      // them, so the list is rebuilt now and then and reused in between.
+      for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+        u.x[s] += drift.x[s], u.y[s] += drift.y[s], u.z[s] += drift.z[s];
+      if (step == n_evaluations / 2) // a jump: the list must notice
+        for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+          u.y[s] += 0.2 * L * std::sin(1.0 * s);
+      VectorField f(lattice.n_spheres());
+      const PenaltyContact::Statistics stats = contact.add_forces(u, f);
+      std::size_t n_expected = 0;
+      const VectorField expected = all_pairs_contact_forces(lattice, u, k, n_expected);
+      ASSERT_EQ(stats.n_contacts, n_expected) << "evaluation " << step;
+      ASSERT_LT(largest_difference(f, expected), 1e-12 * k * L) << "evaluation " << step;
+      VectorField g(lattice.n_spheres());
+      every_time.add_forces(u, g);
+      ASSERT_EQ(largest_difference(f, g), 0.0) << "evaluation " << step; // the skin changes no bit
+      most_contacts = std::max(most_contacts, n_expected);
+    }
+  std::printf("neighbour list: %zu builds for %d evaluations, %zu listed pairs, up to %zu contacts\n",
+              contact.n_list_builds(), n_evaluations, contact.n_listed_pairs(), most_contacts);
+  EXPECT_GT(most_contacts, 20u);
+  EXPECT_GE(contact.n_list_builds(), 2u); // the jump
+  EXPECT_LE(contact.n_list_builds(), 4u); // reused between
+  EXPECT_EQ(every_time.n_list_builds(), static_cast<std::size_t>(n_evaluations));
+
+  // Two bonded spheres pushed to 0.8 L: no contact while bonded, contact once the bond is removed,
+  // at the same displacements (the list was built before the removal).
+  VectorField v(lattice.n_spheres()), f(lattice.n_spheres());
+  const std::size_t a = lattice.index(1, 2, 2), b = lattice.index(2, 2, 2);
+  v.x[b] = -0.2 * L;
+  EXPECT_EQ(contact.add_forces(v, f).n_contacts, 0u);
+  lattice.remove_bond(a, 0);
+  const PenaltyContact::Statistics after = contact.add_forces(v, f);
+  EXPECT_EQ(after.n_contacts, 1u);
+  EXPECT_NEAR(after.max_overlap, 0.2 * L, 1e-15);
 }
 
 TEST(Fracture, PlasticStrainCriterionTriggersBeyondItsThreshold)
