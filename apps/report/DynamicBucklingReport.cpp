@@ -163,10 +163,11 @@ namespace dsemfem
                                "the name of an Output/probes entry of the scene");
   }
 
-  DynamicBucklingReport::History
+  DynamicBucklingReport::RestartChain
   DynamicBucklingReport::merge_restart_chain(const std::vector<std::filesystem::path> &folders)
   {
-    History merged;
+    RestartChain chain;
+    History &merged = chain.history;
     for (std::size_t k = 0; k < folders.size(); ++k)
       {
         const std::filesystem::path file = folders[k] / "history.csv";
@@ -174,6 +175,7 @@ namespace dsemfem
         const std::vector<double> &t = column(h, "time", file.string());
         if (t.empty())
           throw dsem::InputError("--existing", folders[k].string(), "a run folder whose history.csv has rows");
+        chain.folder_times.push_back({{t.front(), t.back()}});
         if (k == 0)
           {
             merged = std::move(h);
@@ -206,7 +208,7 @@ namespace dsemfem
             c.insert(c.end(), next.begin(), next.end());
           }
       }
-    return merged;
+    return chain;
   }
 
   DynamicBucklingReport::RunData DynamicBucklingReport::read_existing(const Options::ExistingRun &run) const
@@ -245,7 +247,8 @@ namespace dsemfem
 
     RunData data;
     data.rule = run.rule;
-    data.history = merge_restart_chain(run.folders);
+    RestartChain chain = merge_restart_chain(run.folders);
+    data.history = std::move(chain.history);
     data.history_file = "history_" + run.rule + ".csv"; // the merged history, written by produce()
     data.fields_folder = path_from(options_.out, last);
 
@@ -254,12 +257,12 @@ namespace dsemfem
     double wall = 0, balance = 0, overlap = 0;
     bool all_walls = true;
     nlohmann::json segments = nlohmann::json::array();
-    for (const std::filesystem::path &folder : run.folders)
+    for (std::size_t k = 0; k < run.folders.size(); ++k)
       {
-        const History h = read_history(folder / "history.csv");
+        const std::filesystem::path &folder = run.folders[k];
         nlohmann::json segment{{"folder", path_from(options_.out, folder)},
-                               {"first_time", h.columns.at("time").front()},
-                               {"last_time", h.columns.at("time").back()}};
+                               {"first_time", chain.folder_times[k][0]},
+                               {"last_time", chain.folder_times[k][1]}};
         if (dsem::RunFolder::is_completed(folder))
           {
             const nlohmann::json f = nlohmann::json::parse(std::ifstream(folder / dsem::RunFolder::summary_file));

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -69,10 +70,17 @@ namespace dsemfem
       std::size_t n_rows() const { return columns.empty() ? 0 : columns.begin()->second.size(); }
     };
 
-    // The histories of a restart chain as one: each folder's rows up to the first time of the
-    // next. Throws dsem::InputError (parameter "--existing") when a folder does not continue the
-    // one before it (its first time not within the previous one's times) or has other columns.
-    static History merge_restart_chain(const std::vector<std::filesystem::path> &folders);
+    // A restart chain's histories as one: each folder's rows up to the first time of the next;
+    // and each folder's own first and last time (before the merge cut them).
+    struct RestartChain
+    {
+      History history;
+      std::vector<std::array<double, 2>> folder_times;
+    };
+
+    // Throws dsem::InputError (parameter "--existing") when a folder does not continue the one
+    // before it (its first time not within the previous one's times) or has other columns.
+    static RestartChain merge_restart_chain(const std::vector<std::filesystem::path> &folders);
 
   private:
     // One rule's dynamic run as the report analyses it.
