@@ -40,7 +40,7 @@ namespace dsem
 
   void PenaltyContact::update_list(const VectorField &u) const
   {
-    if (listed_ && listed_revision_ == lattice_.bond_revision() && listed_u_.size() == u.size())
+    if (n_list_builds_ > 0 && listed_revision_ == lattice_.bond_revision() && listed_u_.size() == u.size())
       {
         const std::size_t n = u.size();
         const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
@@ -124,7 +124,6 @@ namespace dsem
     std::sort(pairs_.begin(), pairs_.end());
     listed_u_ = u;
     listed_revision_ = lattice_.bond_revision();
-    listed_ = true;
     ++n_list_builds_;
   }
 

@@ -62,7 +62,6 @@ namespace dsem
     mutable std::vector<std::array<std::size_t, 2>> pairs_; // s < t, sorted
     mutable VectorField listed_u_;                           // the displacements it was built at
     mutable std::size_t listed_revision_ = 0;                // the lattice's bond revision then
-    mutable bool listed_ = false;
-    mutable std::size_t n_list_builds_ = 0;
+    mutable std::size_t n_list_builds_ = 0;                  // 0: no list yet
   };
 } // namespace dsem
