@@ -5,6 +5,7 @@ add_library(dsem_base
   base/ParameterRange.cpp
   io/AtomicFile.cpp
   io/CheckpointFile.cpp
+  io/CheckpointRotation.cpp
   io/CsvWriter.cpp
   io/ProgressLine.cpp
   io/RunFolder.cpp

@@ -5,6 +5,7 @@
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
+#include "dsem/io/CheckpointRotation.h"
 #include "dsem/io/CsvWriter.h"
 #include "dsem/io/ProgressLine.h"
 #include "fem/ExplicitDynamics.h"
@@ -451,6 +452,7 @@ namespace dsemfem
     record_history(first_step - 1, p.time(), energies(), {0.0, 0.0});
     record_fields(folder, p.time());
     // Checkpoints with every field output (collective; rank 0 writes).
+    dsem::CheckpointRotation checkpoints(folder, out.n_kept_checkpoints);
     unsigned int max_iterations = 0;
     for (std::size_t k = first_step; k <= n; ++k)
       {
@@ -466,7 +468,7 @@ namespace dsemfem
         if (fields)
           record_fields(folder, t);
         if (fields)
-          fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, solver, k);
+          checkpoints.write(k, [&](const std::filesystem::path &file) { fem::FemCheckpoint::write(file, p, solver, k); });
         progress.update(k, t, "Newton " + std::to_string(step.n_newton_iterations) + " it");
         if (is_root_ && (step.n_cutbacks > 0 || n <= 50 || fields))
           folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +
@@ -532,6 +534,7 @@ namespace dsemfem
     snapshot(first_step - 1, p.time(), true, true);
     // Checkpoints with every field output (collective; rank 0 writes), after the snapshot has
     // brought the stresses up to date.
+    dsem::CheckpointRotation checkpoints(folder, out.n_kept_checkpoints);
     for (std::size_t k = first_step; k <= n; ++k)
       {
         const double time_before = p.time();
@@ -541,7 +544,9 @@ namespace dsemfem
         const bool fields = out.is_field_step(k, n, time_before, p.time());
         snapshot(k, p.time(), dsem::OutputSettings::is_output_step(k, n, out.n_history_outputs), fields);
         if (fields)
-          fem::FemCheckpoint::write(folder.path("checkpoint.h5"), p, dynamics, {worst_balance});
+          checkpoints.write(k, [&](const std::filesystem::path &file) {
+            fem::FemCheckpoint::write(file, p, dynamics, {worst_balance});
+          });
         progress.update(k, p.time(), "energy error " + format(balance));
       }
     progress.finish(n, p.time());

@@ -11,6 +11,7 @@
 #include "coupling/HybridProblem.h"
 #include "coupling/HybridStaticSolver.h"
 #include "dsem/base/InputError.h"
+#include "dsem/io/CheckpointRotation.h"
 #include "dsem/io/CsvWriter.h"
 #include "dsem/io/ProgressLine.h"
 
@@ -265,6 +266,7 @@ namespace dsemfem
                          " (t = " + format(fem.time()) + ")");
       }
     // Checkpoints with every field output (collective; rank 0 writes).
+    dsem::CheckpointRotation checkpoints(folder, model.output.n_kept_checkpoints);
     const auto start = Clock::now();
     record(first_step - 1, fem.time(), 0, 0.0, true);
     dsem::ProgressLine progress("hybrid static", model.analysis.end_time);
@@ -280,8 +282,10 @@ namespace dsemfem
         if (history_step || field_step)
           record(k, t, report.iterations, report.residual, field_step);
         if (field_step)
-          coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, *solver_, k,
-                                            {double(total_iterations), double(max_iterations), worst_residual});
+          checkpoints.write(k, [&](const std::filesystem::path &file) {
+            coupling::HybridCheckpoint::write(file, p, *solver_, k,
+                                              {double(total_iterations), double(max_iterations), worst_residual});
+          });
         progress.update(k, t, std::to_string(report.iterations) + " it, residual " + format(report.residual));
         if (root && n <= 50)
           folder.message("step " + std::to_string(k) + "/" + std::to_string(n) + " t = " + format(t) + ": " +
@@ -418,6 +422,7 @@ namespace dsemfem
         history = std::make_unique<dsem::CsvWriter>(folder.path("history.csv"), columns);
       }
     coupling::HybridOutput output(p, folder.directory());
+    dsem::CheckpointRotation checkpoints(folder, model.output.n_kept_checkpoints);
     const auto start = Clock::now();
     dsem::ProgressLine progress("hybrid dynamic", model.analysis.end_time);
     for (std::size_t k = first_step; k <= n; ++k)
@@ -459,8 +464,9 @@ namespace dsemfem
             if (field_step && model.output.write_fields)
               output.write(d.time());
             if (field_step)
-              coupling::HybridCheckpoint::write(folder.path("checkpoint.h5"), p, d, k,
-                                                {E0, worst_energy, worst_tie, scale});
+              checkpoints.write(k, [&](const std::filesystem::path &file) {
+                coupling::HybridCheckpoint::write(file, p, d, k, {E0, worst_energy, worst_tie, scale});
+              });
             output_seconds += seconds_since(t_out);
           }
         progress.update(k, d.time(), "energy error " + format(error));

@@ -102,6 +102,11 @@ namespace dsemfem
                    "(dynamic: physical time [s]; static: load time), in addition to 'field outputs'.\n"
                    "Example: 1e-3, 2.5e-3");
     s.declare_integer("history outputs", 200, 1, 10000000, "Number of rows in history.csv over the run.");
+    s.declare_integer("checkpoints kept", 1, 1, 100000,
+                      "Explicit runs, and static FEM and hybrid runs, write checkpoint.h5 (the state to continue\n"
+                      "from with 'dsemfem run --restart') at every field snapshot. With n > 1 the n - 1 checkpoints\n"
+                      "before the newest stay in the run folder as checkpoint_<step>.h5 (hard links, no\n"
+                      "copy), so that a long run can be continued from an earlier state.");
     s.declare_text("probes", "", "a ';'-separated list of 'NAME : REGION'",
                    "Regions whose mean displacement is recorded in history.csv. Example: tip : x+");
     s.declare_text("reactions", "", "a ';'-separated list of 'NAME : REGION'",
@@ -393,6 +398,7 @@ namespace dsemfem
     model.output.write_fields = prm.get_bool(output, "write fields");
     model.output.n_field_outputs = prm.get_integer(output, "field outputs");
     model.output.n_history_outputs = prm.get_integer(output, "history outputs");
+    model.output.n_kept_checkpoints = prm.get_integer(output, "checkpoints kept");
     model.output.field_times = parse_field_times(prm, model.analysis.end_time);
     model.output.probes = parse_named_regions(prm, "probes");
     model.output.reactions = parse_named_regions(prm, "reactions");

@@ -24,6 +24,8 @@ namespace dsem
     std::vector<NamedRegion> probes;     // mean displacement of each region -> history.csv
     std::vector<NamedRegion> reactions;  // total reaction force on each region -> history.csv
     bool write_fields = true;
+    // Checkpoints kept in the run folder: checkpoint.h5 and the n - 1 before it (CheckpointRotation).
+    std::size_t n_kept_checkpoints = 1;
     // Extra field snapshots (sorted): each at the first step that reaches it, so the deformed
     // shape at a chosen instant is in fields.xdmf whatever the step count.
     std::vector<double> field_times;

@@ -5,6 +5,7 @@
 #include "dsem/base/RunFailure.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/integrators/StableTimeStep.h"
+#include "dsem/io/CheckpointRotation.h"
 #include "dsem/io/DsemOutput.h"
 #include "dsem/io/ProgressLine.h"
 #include "dsem/solvers/DynamicRelaxationSolver.h"
@@ -166,9 +167,12 @@ namespace dsem
             v0.set(sphere, iv.value);
         integrator.initialize(0.0, VectorField(), v0);
       }
-    const std::filesystem::path checkpoint = folder.path("checkpoint.h5");
+    CheckpointRotation checkpoints(folder, model.output.n_kept_checkpoints);
+    const std::filesystem::path &checkpoint = checkpoints.latest();
     auto write_checkpoint = [&]() {
-      DsemCheckpoint::write(checkpoint, {fingerprint(), integrator.snapshot(), s.bond_states()});
+      checkpoints.write(integrator.n_steps(), [&](const std::filesystem::path &file) {
+        DsemCheckpoint::write(file, {fingerprint(), integrator.snapshot(), s.bond_states()});
+      });
     };
     const std::size_t field_every = std::max<std::size_t>(1, n_steps / model.output.n_field_outputs);
     const std::size_t history_every = std::max<std::size_t>(1, n_steps / model.output.n_history_outputs);

@@ -23,7 +23,7 @@ namespace dsem
 
     // Runs to the end; fills `summary`. Throws dsem::RunFailure when the run cannot finish.
     // Explicit runs write checkpoint.h5 into the run folder at every field output (the last good
-    // state when a run goes unstable).
+    // state when a run goes unstable), keeping Output/checkpoints kept of them (CheckpointRotation).
     void run(RunFolder &folder, nlohmann::json &summary);
 
     // Continue an explicit run from a checkpoint of this scene (read and checked now, before any

@@ -2,7 +2,8 @@
 // and running N more - bitwise, for an elastic and a plastic-with-breaking DSEM scene, a static J2
 // FEM scene, explicit FEM scenes (elastic with Rayleigh damping, J2), a static J2 hybrid scene and
 // an explicit hybrid scene with subcycling; a foreign or corrupt checkpoint is refused; a run that
-// goes unstable leaves its last good state on disk.
+// goes unstable leaves its last good state on disk; checkpoints kept from earlier steps continue a
+// run as the newest one does.
 #include "../scene/CheckpointDataset.h"
 #include "../scene/CommandRunner.h"
 
@@ -377,4 +378,59 @@ TEST(Restart, ForeignOrCorruptHybridAndFemCheckpointsAreRefused)
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("different"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+namespace
+{
+  // The checkpoint files of a run folder, sorted.
+  std::vector<std::string> checkpoint_files(const fs::path &directory)
+  {
+    std::vector<std::string> names;
+    for (const auto &entry : fs::directory_iterator(directory))
+      {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("checkpoint", 0) == 0)
+          names.push_back(name);
+      }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+} // namespace
+
+TEST(Restart, KeptCheckpointsHoldEarlierStatesToContinueFrom)
+{
+  // DSEM: 2000 steps, checkpoints at steps 0, 500, ..., 2000 (4 field outputs). With 3 kept,
+  // checkpoint.h5 holds step 2000 and the two before it stay, nothing older; continuing from the
+  // one of step 1000 reproduces the run's end bitwise. The restarted run keeps the default (1).
+  const fs::path full = folder("kept_full"), second = folder("kept_second");
+  const std::string base = "run " + scene_path("cantilever_vibration.prm") + " --quiet" +
+                           quoted("Analysis/time step = 1e-7") + quoted("Analysis/end time = 2e-4") +
+                           quoted("Output/field outputs = 4");
+  auto r = run_dsemfem(base + quoted("Output/checkpoints kept = 3") + " --out " + full.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(checkpoint_files(full),
+            (std::vector<std::string>{"checkpoint.h5", "checkpoint_000001000.h5", "checkpoint_000001500.h5"}));
+  EXPECT_EQ(read_dataset(full / "checkpoint.h5", "scalars").at(4), 2000.0);
+  EXPECT_EQ(read_dataset(full / "checkpoint_000001500.h5", "scalars").at(4), 1500.0);
+  const std::vector<double> at_1000 = read_dataset(full / "checkpoint_000001000.h5", "scalars");
+  EXPECT_EQ(at_1000.at(4), 1000.0);
+  EXPECT_NEAR(at_1000.at(0), 1e-4, 1e-15);
+  r = run_dsemfem(base + " --restart " + (full / "checkpoint_000001000.h5").string() + " --out " + second.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_equal_datasets(full / "checkpoint.h5", second / "checkpoint.h5",
+                        {"u_x", "u_y", "u_z", "v_x", "v_y", "v_z", "scalars", "energies"});
+  EXPECT_EQ(checkpoint_files(second), std::vector<std::string>{"checkpoint.h5"});
+
+  // Explicit FEM: 300 steps, checkpoints at 75, 150, 225, 300; with 2 kept, 225 stays.
+  const fs::path fem_full = folder("kept_fem_full"), fem_second = folder("kept_fem_second");
+  const std::string fem_base = fem_explicit_base(quoted("Analysis/end time = 7.5e-5"));
+  r = run_dsemfem(fem_base + quoted("Output/checkpoints kept = 2") + " --out " + fem_full.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(checkpoint_files(fem_full), (std::vector<std::string>{"checkpoint.h5", "checkpoint_000000225.h5"}));
+  EXPECT_EQ(read_dataset(fem_full / "checkpoint_000000225.h5", "scalars").at(1), 225.0);
+  r = run_dsemfem(fem_base + " --restart " + (fem_full / "checkpoint_000000225.h5").string() + " --out " +
+                  fem_second.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_equal_datasets(fem_full / "checkpoint.h5", fem_second / "checkpoint.h5",
+                        {"solution", "velocity", "acceleration", "scalars", "energies"});
 }
