@@ -56,6 +56,11 @@ namespace dsemfem
       {
         if (rising)
           {
+            // Until the rise is armed the candidate maximum comes after the lowest load so far: a
+            // history that starts high (the impact spike of a platen set moving at once) and dips
+            // has its first peak on the rise after the dip, not at its start.
+            if (!armed && p[i] < minimum)
+              minimum = p[i], extreme = i;
             if (p[i] > p[extreme])
               extreme = i;
             if (p[i] >= minimum + drop)

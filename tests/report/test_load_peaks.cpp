@@ -79,6 +79,27 @@ TEST(LoadPeaks, WigglesSmallerThanTheDropAreNoPeaksAndARisingPeakIsNotDecreasing
   EXPECT_TRUE(dsemfem::LoadPeaks(rise_t, rise_t, rise_p).find(0.0, 1.0).empty());
 }
 
+TEST(LoadPeaks, AHistoryStartingHighHasItsPeaksAfterTheFirstDip)
+{
+  // An impact spike: the load starts at 12, falls to 2, rises to 10 (below the start), falls to
+  // 1, rises to 6 and falls to 0. The start is no peak; the two rises after dips are.
+  std::vector<double> t, p;
+  const std::vector<double> knots{12, 2, 10, 1, 6, 0};
+  for (std::size_t k = 0; k + 1 < knots.size(); ++k)
+    for (int i = 0; i < 100; ++i)
+      {
+        t.push_back(k + 0.01 * i);
+        p.push_back(knots[k] + (knots[k + 1] - knots[k]) * 0.01 * i);
+      }
+  const auto peaks = dsemfem::LoadPeaks(t, t, p).find(0.0, 1.2);
+  ASSERT_EQ(peaks.size(), 2u);
+  EXPECT_NEAR(peaks[0].time, 2.0, 1e-9);
+  EXPECT_NEAR(peaks[0].load, 10.0, 1e-9);
+  EXPECT_NEAR(peaks[1].time, 4.0, 1e-9);
+  EXPECT_NEAR(peaks[1].load, 6.0, 1e-9);
+  EXPECT_TRUE(dsemfem::LoadPeaks::decreasing(peaks));
+}
+
 TEST(LoadPeaks, RefusesMismatchedOrUnorderedHistories)
 {
   EXPECT_THROW(dsemfem::LoadPeaks({0, 1}, {0, 1}, {0}), std::invalid_argument);
