@@ -97,12 +97,16 @@ namespace dsem
     // Force (gx, gy, gz) on the first sphere of a bond along X (length l0, unit vector n) with
     // displacement difference du = (dx, dy, dz) (towards the second sphere when stretched);
     // returns twice the energy (the caller halves the row's sum, exactly: one multiplication per
-    // bond less). kn, ks: the bond's stiffness (0 for a lane that must add nothing).
-    template <bool classic>
+    // bond less). kn, ks: the bond's stiffness (0 for a lane that must add nothing). j2: the spring
+    // acts on the elongation less `plastic` (X . e_p X / l0), and `axial` is its force kn (elastic
+    // elongation).
+    template <bool classic, bool j2 = false>
     __attribute__((always_inline)) inline double bond_law(double dx, double dy, double dz, const double X[3],
                                                           double l0, const double n[3], double kn, double ks,
-                                                          double &gx, double &gy, double &gz)
+                                                          double &gx, double &gy, double &gz, double plastic,
+                                                          double &axial)
     {
+      (void)plastic, (void)axial;
       if constexpr (classic)
         {
           (void)X, (void)l0;
@@ -121,8 +125,12 @@ namespace dsem
           const double qx = X[0] + dx, qy = X[1] + dy, qz = X[2] + dz;
           const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
           const double numerator = dx * (X[0] + qx) + dy * (X[1] + qy) + dz * (X[2] + qz);
-          const double nr = numerator / (length * (length + l0));
+          // nr = elastic elongation / length (one division for both, as without plasticity).
+          const double nr = j2 ? (numerator - plastic * (length + l0)) / (length * (length + l0))
+                               : numerator / (length * (length + l0));
           const double scale = kn * nr, elongation = nr * length;
+          if constexpr (j2)
+            axial = kn * elongation;
           gx = scale * qx, gy = scale * qy, gz = scale * qz;
           return kn * elongation * elongation;
         }
@@ -155,9 +163,20 @@ namespace dsem
     };
   } // namespace
 
-  template <bool classic, bool volumetric, bool tangential>
-  double ElasticRowKernel::compute(const LatticeStiffness &k, const VectorField &u, VectorField &f)
+  template <bool classic, bool volumetric, bool tangential, bool j2, bool conjugate>
+  double ElasticRowKernel::compute(const LatticeStiffness &k, const VectorField &u, VectorField &f,
+                                   const PlasticStrains &plastic)
   {
+    static_assert(!j2 || (!classic && !tangential), "j2 rows: objective springs, no tangential cell term");
+    static_assert(j2 || !conjugate, "the conjugate is of the plastic strains");
+    const double *const P = plastic.strain;
+    double *const Cj = plastic.conjugate;
+    // X . e_p X / l0 of a bond from sphere a to b (the mean of their plastic strains).
+    auto plastic_length = [P](std::size_t a, std::size_t b, const double c[6]) __attribute__((always_inline)) {
+      const double *pa = P + 6 * a, *pb = P + 6 * b;
+      return c[0] * (pa[0] + pb[0]) + c[1] * (pa[1] + pb[1]) + c[2] * (pa[2] + pb[2]) + c[3] * (pa[3] + pb[3]) +
+             c[4] * (pa[4] + pb[4]) + c[5] * (pa[5] + pb[5]);
+    };
     const CubicLattice &lattice = k.lattice();
     const int nx = lattice.n()[0], ny = lattice.n()[1], nz = lattice.n()[2];
     const std::size_t N = lattice.n_spheres();
@@ -189,6 +208,9 @@ namespace dsem
       std::ptrdiff_t off = 0;
       double X[3] = {0, 0, 0}, l0 = 0, n[3] = {0, 0, 0};
       double *kn = nullptr, *ks = nullptr;
+      // j2: X . e_p X / l0 = sum_q c_q (e_p,a + e_p,b)_q for the mean plastic strain of the two
+      // spheres, and -dW/de_p of each sphere = axial w_q (X (x) X / (2 l0), xx yy zz yz xz xy).
+      double c[6] = {0, 0, 0, 0, 0, 0}, w[6] = {0, 0, 0, 0, 0, 0};
     };
     auto direction = [&](int d, std::size_t row, double *kn, double *ks) {
       Direction D;
@@ -199,6 +221,11 @@ namespace dsem
       D.l0 = std::sqrt(D.X[0] * D.X[0] + D.X[1] * D.X[1] + D.X[2] * D.X[2]);
       for (int c = 0; c < 3; ++c)
         D.n[c] = D.X[c] / D.l0;
+      const double h = 0.5 / D.l0;
+      const double XX[6] = {D.X[0] * D.X[0], D.X[1] * D.X[1], D.X[2] * D.X[2],
+                            D.X[1] * D.X[2], D.X[0] * D.X[2], D.X[0] * D.X[1]};
+      for (int q = 0; q < 6; ++q)
+        D.w[q] = h * XX[q], D.c[q] = (q < 3 ? 1.0 : 2.0) * h * XX[q];
       const std::uint8_t *c = codes + d * N + row;
       // The row's end codes are the only ones read from an interior row; they are not in a
       // stream the hardware prefetches, and waiting for them cost a tenth of the bond time.
@@ -231,10 +258,12 @@ namespace dsem
               const Direction D = direction(d, row, scratch, scratch + nx);
               const double *kn = D.kn, *ks = D.ks, *bx = ax + D.off, *by = ay + D.off, *bz = az + D.off;
               const double X[3] = {D.X[0], D.X[1], D.X[2]}, n[3] = {D.n[0], D.n[1], D.n[2]}, l0 = D.l0;
-              double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx;
+              const double c[6] = {D.c[0], D.c[1], D.c[2], D.c[3], D.c[4], D.c[5]};
+              double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx, *axial = scratch + 4 * nx;
               energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
-                const double w = bond_law<classic>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
-                                                   classic ? ks[i] : 0.0, gx[i], gy[i], gz[i]);
+                const double pl = j2 ? plastic_length(row + i, row + i + 1, c) : 0.0;
+                const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
+                                                       classic ? ks[i] : 0.0, gx[i], gy[i], gz[i], pl, axial[i]);
                 return live ? w : 0.0;
               });
               double *tx = sx + D.off, *ty = sy + D.off, *tz = sz + D.off;
@@ -244,6 +273,18 @@ namespace dsem
 #pragma omp simd
               for (int i = 0; i < D.count; ++i)
                 tx[i] -= gx[i], ty[i] -= gy[i], tz[i] -= gz[i];
+              if constexpr (conjugate)
+                {
+                  // Along x only the xx component is not zero.
+                  double *own = Cj + 6 * row, *next = own + 6;
+                  const double w0 = D.w[0];
+#pragma omp simd
+                  for (int i = 0; i < D.count; ++i)
+                    own[6 * i] += axial[i] * w0;
+#pragma omp simd
+                  for (int i = 0; i < D.count; ++i)
+                    next[6 * i] += axial[i] * w0;
+                }
               continue;
             }
           int &partner = waiting[e[0]];
@@ -262,16 +303,33 @@ namespace dsem
           double *txB = sx + B.off, *tyB = sy + B.off, *tzB = sz + B.off;
           const double XA[3] = {A.X[0], A.X[1], A.X[2]}, nA[3] = {A.n[0], A.n[1], A.n[2]}, l0A = A.l0;
           const double XB[3] = {B.X[0], B.X[1], B.X[2]}, nB[3] = {B.n[0], B.n[1], B.n[2]}, l0B = B.l0;
+          const double cA[6] = {A.c[0], A.c[1], A.c[2], A.c[3], A.c[4], A.c[5]};
+          const double cB[6] = {B.c[0], B.c[1], B.c[2], B.c[3], B.c[4], B.c[5]};
+          const double wA[6] = {A.w[0], A.w[1], A.w[2], A.w[3], A.w[4], A.w[5]};
+          const double wB[6] = {B.w[0], B.w[1], B.w[2], B.w[3], B.w[4], B.w[5]};
+          const std::ptrdiff_t offA = A.off, offB = B.off;
           energy += vector_loop(A.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
-            double gxA, gyA, gzA, gxB, gyB, gzB;
+            double gxA, gyA, gzA, gxB, gyB, gzB, axialA = 0, axialB = 0;
             const double ax_i = ax[i], ay_i = ay[i], az_i = az[i];
-            const double w = bond_law<classic>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA,
-                                               live ? knA[i] : 0.0, classic && live ? ksA[i] : 0.0, gxA, gyA, gzA) +
-                             bond_law<classic>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB,
-                                               live ? knB[i] : 0.0, classic && live ? ksB[i] : 0.0, gxB, gyB, gzB);
+            const std::size_t a = row + i;
+            const double plA = j2 ? plastic_length(a, a + offA, cA) : 0.0;
+            const double plB = j2 ? plastic_length(a, a + offB, cB) : 0.0;
+            const double w =
+              bond_law<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA, live ? knA[i] : 0.0,
+                                    classic && live ? ksA[i] : 0.0, gxA, gyA, gzA, plA, axialA) +
+              bond_law<classic, j2>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB, live ? knB[i] : 0.0,
+                                    classic && live ? ksB[i] : 0.0, gxB, gyB, gzB, plB, axialB);
             sx[i] += gxA + gxB, sy[i] += gyA + gyB, sz[i] += gzA + gzB;
             txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
             txB[i] -= gxB, tyB[i] -= gyB, tzB[i] -= gzB;
+            if constexpr (conjugate)
+              for (int q = 0; q < 6; ++q)
+                {
+                  const double hA = axialA * wA[q], hB = axialB * wB[q];
+                  Cj[6 * a + q] += hA + hB;
+                  Cj[6 * (a + offA) + q] += hA;
+                  Cj[6 * (a + offB) + q] += hB;
+                }
             return w;
           });
         }
@@ -283,12 +341,25 @@ namespace dsem
             const double *kn = D.kn, *ks = D.ks, *bx = ax + D.off, *by = ay + D.off, *bz = az + D.off;
             double *tx = sx + D.off, *ty = sy + D.off, *tz = sz + D.off;
             const double X[3] = {D.X[0], D.X[1], D.X[2]}, n[3] = {D.n[0], D.n[1], D.n[2]}, l0 = D.l0;
+            const double c[6] = {D.c[0], D.c[1], D.c[2], D.c[3], D.c[4], D.c[5]};
+            const double wq[6] = {D.w[0], D.w[1], D.w[2], D.w[3], D.w[4], D.w[5]};
+            const std::ptrdiff_t off = D.off;
             energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
-              double gx, gy, gz;
-              const double w = bond_law<classic>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
-                                                 live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz);
+              double gx, gy, gz, axial = 0;
+              const std::size_t a = row + i;
+              const double pl = j2 ? plastic_length(a, a + off, c) : 0.0;
+              const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
+                                                     live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz,
+                                                     pl, axial);
               sx[i] += gx, sy[i] += gy, sz[i] += gz;
               tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
+              if constexpr (conjugate)
+                for (int q = 0; q < 6; ++q)
+                  {
+                    const double h = axial * wq[q];
+                    Cj[6 * a + q] += h;
+                    Cj[6 * (a + off) + q] += h;
+                  }
               return w;
             });
           }
@@ -433,9 +504,22 @@ namespace dsem
     });
   }
 
-  template double ElasticRowKernel::compute<true, false, false>(const LatticeStiffness &, const VectorField &, VectorField &);
-  template double ElasticRowKernel::compute<false, false, false>(const LatticeStiffness &, const VectorField &, VectorField &);
-  template double ElasticRowKernel::compute<false, true, false>(const LatticeStiffness &, const VectorField &, VectorField &);
-  template double ElasticRowKernel::compute<false, false, true>(const LatticeStiffness &, const VectorField &, VectorField &);
-  template double ElasticRowKernel::compute<false, true, true>(const LatticeStiffness &, const VectorField &, VectorField &);
+  template double ElasticRowKernel::compute<true, false, false>(const LatticeStiffness &, const VectorField &, VectorField &,
+                                                              const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, false, false>(const LatticeStiffness &, const VectorField &, VectorField &,
+                                                              const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, true, false>(const LatticeStiffness &, const VectorField &, VectorField &,
+                                                              const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, false, true>(const LatticeStiffness &, const VectorField &, VectorField &,
+                                                              const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, true, true>(const LatticeStiffness &, const VectorField &, VectorField &,
+                                                              const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, false, false, true, false>(const LatticeStiffness &, const VectorField &,
+                                                                              VectorField &, const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, false, false, true, true>(const LatticeStiffness &, const VectorField &,
+                                                                             VectorField &, const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, true, false, true, false>(const LatticeStiffness &, const VectorField &,
+                                                                             VectorField &, const PlasticStrains &);
+  template double ElasticRowKernel::compute<false, true, false, true, true>(const LatticeStiffness &, const VectorField &,
+                                                                            VectorField &, const PlasticStrains &);
 } // namespace dsem

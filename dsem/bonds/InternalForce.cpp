@@ -283,6 +283,17 @@ namespace dsem
       return ElasticRowKernel::compute<classic, volumetric, tangential>(k, u, f);
     }
 
+    // j2 on objective springs without a tangential cell term: the row kernel with the plastic
+    // strains (and the conjugate when it is asked for).
+    template <bool volumetric>
+    double j2_row_kernel(const LatticeStiffness &k, const VectorField &u, VectorField &f, InternalForce::Context *ctx)
+    {
+      const ElasticRowKernel::PlasticStrains plastic{ctx->trial->plastic_strain.data(), ctx->plastic_conjugate};
+      if (plastic.conjugate)
+        return ElasticRowKernel::compute<false, volumetric, false, true, true>(k, u, f, plastic);
+      return ElasticRowKernel::compute<false, volumetric, false, true, false>(k, u, f, plastic);
+    }
+
     InternalForce::Kernel elastic_row_kernel_for(const LatticeStiffness &k)
     {
       if (k.model() == StiffnessModel::classic)
@@ -310,13 +321,26 @@ namespace dsem
     // chosen per call; the choice is a few comparisons.
     switch (features_.plasticity)
       {
-      case PlasticityModel::j2: return kernel_for<Plastic::j2>(stiffness_, features_.fracture);
+      case PlasticityModel::j2:
+        if (!features_.fracture && !features_.reference_kernel && stiffness_.model() != StiffnessModel::classic &&
+            !stiffness_.has_cell_tangential())
+          return stiffness_.has_cell_volumetric() ? &j2_row_kernel<true> : &j2_row_kernel<false>;
+        return kernel_for<Plastic::j2>(stiffness_, features_.fracture);
       case PlasticityModel::spring: return kernel_for<Plastic::spring>(stiffness_, features_.fracture);
       default:
         if (!features_.fracture && !features_.reference_kernel)
           return elastic_row_kernel_for(stiffness_);
         return kernel_for<Plastic::none>(stiffness_, features_.fracture);
       }
+  }
+
+  bool InternalForce::uses_row_kernel() const
+  {
+    const Kernel k = select_kernel();
+    for (Kernel row : {elastic_row_kernel_for(stiffness_), Kernel(&j2_row_kernel<true>), Kernel(&j2_row_kernel<false>)})
+      if (k == row)
+        return true;
+    return false;
   }
 
   double InternalForce::compute(const VectorField &u, VectorField &f) const

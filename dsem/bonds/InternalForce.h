@@ -23,7 +23,7 @@ namespace dsem
     {
       PlasticityModel plasticity = PlasticityModel::none;
       bool fracture = false;         // report bonds beyond a critical stretch / plastic strain
-      bool reference_kernel = false; // elastic lattices: the plain loop instead of ElasticRowKernel (tests)
+      bool reference_kernel = false; // elastic and j2 lattices: the plain loop instead of ElasticRowKernel (tests)
     };
 
     // What a force evaluation reads and writes besides u and f.
@@ -60,6 +60,9 @@ namespace dsem
     const LatticeStiffness &stiffness() const { return stiffness_; }
     const Features &features() const { return features_; }
     bool has_features() const { return features_.plasticity != PlasticityModel::none || features_.fracture; }
+    // Whether the vectorised row loop (ElasticRowKernel) serves this lattice and its features now
+    // (not the plain loop); benchmarks and tests report it.
+    bool uses_row_kernel() const;
     void set_features(const Features &features) { features_ = features; }
 
     using Kernel = double (*)(const LatticeStiffness &, const VectorField &, VectorField &, Context *);

@@ -5,6 +5,7 @@
 #include "dsem/bonds/LatticeStiffness.h"
 #include "dsem/bonds/TangentStiffness.h"
 #include "dsem/calibration/StiffnessCalibration.h"
+#include "dsem/system/LatticeState.h"
 
 #include <gtest/gtest.h>
 
@@ -226,5 +227,94 @@ TEST(InternalForce, RowKernelMatchesThePlainLoop)
           EXPECT_LT(worst, 1e-12 * scale) << "threads " << threads;
         }
       omp_set_num_threads(1);
+    }
+}
+
+TEST(ForceKernel, J2RowLoopMatchesThePlainLoopWithPlasticStrainsAndConjugate)
+{
+  // J2 lattices on objective springs without a tangential cell term run the row loop: the spring
+  // acts on the elongation less X . e_p X / l of the mean plastic strain of its spheres, and adds
+  // -dW/de_p to both. Against the plain loop, with random displacements (1% strain scale) and
+  // plastic strains (up to 2%), on intact and cracked lattices, 1 and 2 threads.
+  struct Case
+  {
+    std::array<int, 3> n;
+    double nu;
+    bool cracked;
+  };
+  for (const Case &c : {Case{{{7, 5, 4}}, 0.3, false}, Case{{{12, 5, 7}}, 0.25, false}, Case{{{9, 8, 6}}, 0.45, true},
+                        Case{{{2, 9, 3}}, 0.3, false}})
+    {
+      const double L = 1e-3;
+      CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
+      if (c.cracked) // a slit between x = 3 L and 4 L over half the height
+        lattice.create_bonds([&](std::size_t a, std::size_t b) {
+          const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
+          const bool across = (pa[0] < 3.5 * L) != (pb[0] < 3.5 * L);
+          return !(across && pa[1] < 4 * L && pb[1] < 4 * L);
+        });
+      else
+        lattice.create_bonds();
+      const StiffnessModel model = StiffnessModel::objective;
+      const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, model), model,
+                                       BoundaryRule::cell);
+      ASSERT_FALSE(stiffness.has_cell_tangential()) << "nu " << c.nu;
+      const std::size_t n = lattice.n_spheres();
+      const VectorField u = random_field(n, 1e-5, 3);
+      LatticeState state;
+      state.plastic_strain.resize(6 * n);
+      state.equivalent_plastic_strain.assign(n, 0.0);
+      std::mt19937 random(11);
+      std::uniform_real_distribution<double> strain(-2e-2, 2e-2);
+      for (double &e : state.plastic_strain)
+        e = strain(random);
+      InternalForce::Features row_features, plain_features;
+      row_features.plasticity = plain_features.plasticity = PlasticityModel::j2;
+      plain_features.reference_kernel = true;
+      const InternalForce row(stiffness, row_features), plain(stiffness, plain_features);
+      ASSERT_TRUE(row.uses_row_kernel());
+      ASSERT_FALSE(plain.uses_row_kernel());
+      for (bool with_conjugate : {false, true})
+        {
+          std::vector<double> conjugate_plain(6 * n, 0.0);
+          InternalForce::Context context_plain;
+          context_plain.committed = context_plain.trial = &state;
+          context_plain.plastic_conjugate = with_conjugate ? conjugate_plain.data() : nullptr;
+          VectorField f_plain(n);
+          omp_set_num_threads(1);
+          const double W_plain = plain.compute(u, f_plain, context_plain);
+          ASSERT_GT(W_plain, 0.0);
+          double conjugate_scale = 0;
+          for (double v : conjugate_plain)
+            conjugate_scale = std::max(conjugate_scale, std::abs(v));
+          EXPECT_EQ(conjugate_scale > 0, with_conjugate);
+          for (int threads : {1, 2})
+            {
+              omp_set_num_threads(threads);
+              std::vector<double> conjugate_row(6 * n, 0.0);
+              InternalForce::Context context_row = context_plain;
+              context_row.plastic_conjugate = with_conjugate ? conjugate_row.data() : nullptr;
+              VectorField f_row = random_field(n, 1e30, 5);
+              const double W_row = row.compute(u, f_row, context_row);
+              EXPECT_NEAR(W_row, W_plain, 1e-12 * W_plain);
+              double scale = 0, worst = 0;
+              for (int d = 0; d < 3; ++d)
+                for (std::size_t s = 0; s < n; ++s)
+                  {
+                    scale = std::max(scale, std::abs(f_plain.component(d)[s]));
+                    worst = std::max(worst, std::abs(f_plain.component(d)[s] - f_row.component(d)[s]));
+                  }
+              EXPECT_LT(worst, 1e-12 * scale) << "nu " << c.nu << ", threads " << threads;
+              double worst_conjugate = 0;
+              for (std::size_t i = 0; i < conjugate_row.size(); ++i)
+                worst_conjugate = std::max(worst_conjugate, std::abs(conjugate_row[i] - conjugate_plain[i]));
+              EXPECT_LE(worst_conjugate, 1e-12 * conjugate_scale) << "nu " << c.nu << ", threads " << threads;
+            }
+        }
+      omp_set_num_threads(1);
+      // Spring plasticity and fracture keep the plain loop.
+      InternalForce::Features fracture_features = row_features;
+      fracture_features.fracture = true;
+      EXPECT_FALSE(InternalForce(stiffness, fracture_features).uses_row_kernel());
     }
 }
