@@ -138,33 +138,66 @@ namespace dsem
 
   void SpherePlasticity::strains(const VectorField &u, std::vector<double> &strain) const
   {
+    // Row by row (lattice rows along x), one loop per bond direction, so that the loops vectorise:
+    // G held as nine arrays G[3a + c] (reused between calls), the weights looked up through each
+    // sphere's pattern. An absent bond needs no test: both of its slots have zero weight.
     const std::size_t n = lattice_.n_spheres();
-    std::vector<double> G(9 * n, 0.0); // G[a][c] per sphere
-    for (std::size_t s = 0; s < n; ++s)
-      for (int d = 0; d < nd; ++d)
+    const int nx = lattice_.n()[0], ny = lattice_.n()[1], nz = lattice_.n()[2];
+    static thread_local std::vector<double> buffer;
+    buffer.assign(9 * n, 0.0);
+    double *G[9];
+    for (int k = 0; k < 9; ++k)
+      G[k] = buffer.data() + k * n;
+    const std::uint16_t *pattern = pattern_.data();
+    const double *W = weights_.empty() ? nullptr : weights_[0][0].data(); // pattern p: W[p 3 S + c S + slot]
+    constexpr int S = n_bond_slots;
+    const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
+    for (int kz = 0; kz < nz; ++kz)
+      for (int j = 0; j < ny; ++j)
         {
-          if (!lattice_.has_bond(s, d))
-            continue;
-          const std::size_t j = s + lattice_.offset(d);
-          const double du[3] = {u.x[j] - u.x[s], u.y[j] - u.y[s], u.z[j] - u.z[s]};
-          // Forward slot d of s sees u_j - u_i; backward slot nd + d of j sees u_i - u_j.
-          const auto &ws = weights_[pattern_[s]];
-          const auto &wj = weights_[pattern_[j]];
-          for (int a = 0; a < 3; ++a)
-            for (int c = 0; c < 3; ++c)
-              {
-                G[9 * s + 3 * a + c] += du[a] * ws[c][d];
-                G[9 * j + 3 * a + c] -= du[a] * wj[c][nd + d];
-              }
+          const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
+          for (int d = 0; d < nd; ++d)
+            {
+              const auto &e = CubicLattice::directions()[d];
+              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz)
+                continue;
+              const std::ptrdiff_t off = lattice_.offset(d);
+              const int count = nx - e[0];
+              // Forward slot d of s sees u_j - u_i; backward slot nd + d of j sees u_i - u_j.
+#pragma omp simd
+              for (int i = 0; i < count; ++i)
+                {
+                  const std::size_t s = row + i, t = s + off;
+                  const double du[3] = {ux[t] - ux[s], uy[t] - uy[s], uz[t] - uz[s]};
+                  const double *w = W + 3 * S * pattern[s] + d;
+                  for (int a = 0; a < 3; ++a)
+                    for (int c = 0; c < 3; ++c)
+                      G[3 * a + c][s] += du[a] * w[c * S];
+                }
+#pragma omp simd
+              for (int i = 0; i < count; ++i)
+                {
+                  const std::size_t s = row + i, t = s + off;
+                  const double du[3] = {ux[t] - ux[s], uy[t] - uy[s], uz[t] - uz[s]};
+                  const double *w = W + 3 * S * pattern[t] + nd + d;
+                  for (int a = 0; a < 3; ++a)
+                    for (int c = 0; c < 3; ++c)
+                      G[3 * a + c][t] -= du[a] * w[c * S];
+                }
+            }
         }
-    strain.assign(6 * n, 0.0);
+    strain.resize(6 * n);
+    double *out = strain.data();
+#pragma omp simd
     for (std::size_t s = 0; s < n; ++s)
       {
-        const double *g = &G[9 * s];
-        auto E = [&](int I, int J) {
+        double g[9];
+        for (int k = 0; k < 9; ++k)
+          g[k] = G[k][s];
+        auto E = [&g](int I, int J) {
           return 0.5 * (g[3 * I + J] + g[3 * J + I] + g[I] * g[J] + g[3 + I] * g[3 + J] + g[6 + I] * g[6 + J]);
         };
-        double *e = &strain[6 * s];
+        double *e = out + 6 * s;
         e[0] = E(0, 0), e[1] = E(1, 1), e[2] = E(2, 2), e[3] = E(1, 2), e[4] = E(0, 2), e[5] = E(0, 1);
       }
   }
