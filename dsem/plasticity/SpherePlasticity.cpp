@@ -139,15 +139,14 @@ namespace dsem
   void SpherePlasticity::strains(const VectorField &u, std::vector<double> &strain) const
   {
     // Row by row (lattice rows along x), one loop per bond direction, so that the loops vectorise:
-    // G held as nine arrays G[3a + c] (reused between calls), the weights looked up through each
-    // sphere's pattern. An absent bond needs no test: both of its slots have zero weight.
+    // G held as nine arrays G[3a + c], the weights looked up through each sphere's pattern. An
+    // absent bond needs no test: both of its slots have zero weight.
     const std::size_t n = lattice_.n_spheres();
     const int nx = lattice_.n()[0], ny = lattice_.n()[1], nz = lattice_.n()[2];
-    static thread_local std::vector<double> buffer;
-    buffer.assign(9 * n, 0.0);
+    gradients_.assign(9 * n, 0.0);
     double *G[9];
     for (int k = 0; k < 9; ++k)
-      G[k] = buffer.data() + k * n;
+      G[k] = gradients_.data() + k * n;
     const std::uint16_t *pattern = pattern_.data();
     const double *W = weights_.empty() ? nullptr : weights_[0][0].data(); // pattern p: W[p 3 S + c S + slot]
     constexpr int S = n_bond_slots;

@@ -64,5 +64,8 @@ namespace dsem
     std::vector<std::uint16_t> pattern_; // per sphere: index into weights_
     // Per neighbourhood pattern: G[a][c] = sum over bond slots b of (u_j - u_i)_a weights[c][b].
     std::vector<std::array<std::array<double, n_bond_slots>, 3>> weights_;
+    // strains(): the gradients as nine arrays of n (kept between calls: no allocation per step;
+    // 72 bytes per sphere). strains() is therefore not to be called concurrently.
+    mutable std::vector<double> gradients_;
   };
 } // namespace dsem
