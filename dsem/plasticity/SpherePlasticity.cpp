@@ -151,10 +151,20 @@ namespace dsem
     const double *W = weights_.empty() ? nullptr : weights_[0][0].data(); // pattern p: W[p 3 S + c S + slot]
     constexpr int S = n_bond_slots;
     const double *ux = u.x.data(), *uy = u.y.data(), *uz = u.z.data();
-    for (int kz = 0; kz < nz; ++kz)
-      for (int j = 0; j < ny; ++j)
+    const long n_rows = static_cast<long>(ny) * nz;
+    strain.resize(6 * n);
+    double *out = strain.data();
+    // Bond d of sphere s feeds the forward slot d of s and the backward slot nd + d of its
+    // neighbour t. The forward slots first, rows in parallel (a row writes only its own spheres);
+    // then the backward slots one direction at a time (a direction maps distinct rows to
+    // distinct rows). Every G entry sums its terms in the same order on any number of threads.
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+      for (long r = 0; r < n_rows; ++r)
         {
-          const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
+          const int j = static_cast<int>(r % ny), kz = static_cast<int>(r / ny);
+          const std::size_t row = static_cast<std::size_t>(nx) * r;
           for (int d = 0; d < nd; ++d)
             {
               const auto &e = CubicLattice::directions()[d];
@@ -162,7 +172,6 @@ namespace dsem
                 continue;
               const std::ptrdiff_t off = lattice_.offset(d);
               const int count = nx - e[0];
-              // Forward slot d of s sees u_j - u_i; backward slot nd + d of j sees u_i - u_j.
 #pragma omp simd
               for (int i = 0; i < count; ++i)
                 {
@@ -173,6 +182,20 @@ namespace dsem
                     for (int c = 0; c < 3; ++c)
                       G[3 * a + c][s] += du[a] * w[c * S];
                 }
+            }
+        }
+      for (int d = 0; d < nd; ++d)
+        {
+          const auto &e = CubicLattice::directions()[d];
+          const std::ptrdiff_t off = lattice_.offset(d);
+          const int count = nx - e[0];
+#pragma omp for schedule(static)
+          for (long r = 0; r < n_rows; ++r)
+            {
+              const int j = static_cast<int>(r % ny), kz = static_cast<int>(r / ny);
+              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz)
+                continue;
+              const std::size_t row = static_cast<std::size_t>(nx) * r;
 #pragma omp simd
               for (int i = 0; i < count; ++i)
                 {
@@ -185,20 +208,19 @@ namespace dsem
                 }
             }
         }
-    strain.resize(6 * n);
-    double *out = strain.data();
-#pragma omp simd
-    for (std::size_t s = 0; s < n; ++s)
-      {
-        double g[9];
-        for (int k = 0; k < 9; ++k)
-          g[k] = G[k][s];
-        auto E = [&g](int I, int J) {
-          return 0.5 * (g[3 * I + J] + g[3 * J + I] + g[I] * g[J] + g[3 + I] * g[3 + J] + g[6 + I] * g[6 + J]);
-        };
-        double *e = out + 6 * s;
-        e[0] = E(0, 0), e[1] = E(1, 1), e[2] = E(2, 2), e[3] = E(1, 2), e[4] = E(0, 2), e[5] = E(0, 1);
-      }
+#pragma omp for simd schedule(static)
+      for (std::size_t s = 0; s < n; ++s)
+        {
+          double g[9];
+          for (int k = 0; k < 9; ++k)
+            g[k] = G[k][s];
+          auto E = [&g](int I, int J) {
+            return 0.5 * (g[3 * I + J] + g[3 * J + I] + g[I] * g[J] + g[3 + I] * g[3 + J] + g[6 + I] * g[6 + J]);
+          };
+          double *e = out + 6 * s;
+          e[0] = E(0, 0), e[1] = E(1, 1), e[2] = E(2, 2), e[3] = E(1, 2), e[4] = E(0, 2), e[5] = E(0, 1);
+        }
+    }
   }
 
   std::size_t SpherePlasticity::return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial) const
@@ -209,6 +231,8 @@ namespace dsem
     trial.plastic_strain = committed.plastic_strain;
     trial.equivalent_plastic_strain = committed.equivalent_plastic_strain;
     std::size_t n_flowing = 0;
+    // Each sphere on its own: spheres in parallel.
+#pragma omp parallel for schedule(static) reduction(+ : n_flowing)
     for (std::size_t s = 0; s < n; ++s)
       {
         J2ReturnMapping::Symmetric e, p_old, p_new, sigma;

@@ -12,9 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <random>
 
 using namespace dsem;
 using Sym = J2ReturnMapping::Symmetric;
@@ -243,6 +246,46 @@ TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
         EXPECT_NEAR(strain[6 * s], expected, 1e-6 * kappa * L) << "sphere (" << i << ", 4, " << k << ")";
         EXPECT_NEAR(strain[6 * s + 4], 0.0, 1e-6 * kappa * L); // e_xz: u_x,z + u_z,x = 0
       }
+}
+
+TEST(SpherePlasticity, StrainsAndReturnAreTheSameOnOneAndTwoThreads)
+{
+  // The strain fit and the return run on the threads in rows and spheres; their results must not
+  // depend on how many there are (bitwise), with a bond cut so that patterns differ.
+  const double L = 1e-3;
+  CubicLattice lattice({{9, 7, 4}}, L, {{0, 0, 0}}, GeometryConvention::centres);
+  lattice.create_bonds();
+  lattice.remove_bond(lattice.index(4, 3, 1), 0);
+  Material material;
+  material.young_modulus = 200e9;
+  material.poisson_ratio = 0.3;
+  material.yield_stress = 250e6;
+  material.hardening_modulus = 2e9;
+  const SpherePlasticity plasticity(lattice, material);
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> displacement(-5e-6, 5e-6);
+  VectorField u(lattice.n_spheres());
+  for (int d = 0; d < 3; ++d)
+    for (double &v : u.component(d))
+      v = displacement(random);
+  LatticeState committed;
+  plasticity.initialize(committed);
+  std::vector<double> strain[2];
+  LatticeState trial[2];
+  std::size_t flowing[2];
+  for (int threads : {1, 2})
+    {
+      omp_set_num_threads(threads);
+      plasticity.strains(u, strain[threads - 1]);
+      flowing[threads - 1] = plasticity.return_map(u, committed, trial[threads - 1]);
+    }
+  omp_set_num_threads(1);
+  EXPECT_EQ(strain[0], strain[1]);
+  EXPECT_GT(flowing[0], 0u);
+  EXPECT_LT(flowing[0], lattice.n_spheres());
+  EXPECT_EQ(flowing[0], flowing[1]);
+  EXPECT_EQ(trial[0].plastic_strain, trial[1].plastic_strain);
+  EXPECT_EQ(trial[0].equivalent_plastic_strain, trial[1].equivalent_plastic_strain);
 }
 
 namespace
