@@ -29,6 +29,19 @@ namespace
     {}
   };
 
+  // All bonds, or (cracked) all but those across a slit between x = 3 L and 4 L over half the height.
+  void create_bonds(CubicLattice &lattice, bool cracked)
+  {
+    if (!cracked)
+      return lattice.create_bonds();
+    const double L = lattice.spacing();
+    lattice.create_bonds([&](std::size_t a, std::size_t b) {
+      const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
+      const bool across = (pa[0] < 3.5 * L) != (pb[0] < 3.5 * L);
+      return !(across && pa[1] < 4 * L && pb[1] < 4 * L);
+    });
+  }
+
   VectorField random_field(std::size_t n, double amplitude, unsigned seed)
   {
     std::mt19937 random(seed);
@@ -195,14 +208,7 @@ TEST(InternalForce, RowKernelMatchesThePlainLoop)
     {
       const double L = 1e-3;
       CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
-      if (c.cracked) // a slit between x = 3 L and 4 L over half the height
-        lattice.create_bonds([&](std::size_t a, std::size_t b) {
-          const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
-          const bool across = (pa[0] < 3.5 * L) != (pb[0] < 3.5 * L);
-          return !(across && pa[1] < 4 * L && pb[1] < 4 * L);
-        });
-      else
-        lattice.create_bonds();
+      create_bonds(lattice, c.cracked);
       const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, c.model), c.model,
                                        BoundaryRule::cell);
       const VectorField u = random_field(lattice.n_spheres(), 2e-5, 3);
@@ -247,14 +253,7 @@ TEST(ForceKernel, J2RowLoopMatchesThePlainLoopWithPlasticStrainsAndConjugate)
     {
       const double L = 1e-3;
       CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
-      if (c.cracked) // a slit between x = 3 L and 4 L over half the height
-        lattice.create_bonds([&](std::size_t a, std::size_t b) {
-          const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
-          const bool across = (pa[0] < 3.5 * L) != (pb[0] < 3.5 * L);
-          return !(across && pa[1] < 4 * L && pb[1] < 4 * L);
-        });
-      else
-        lattice.create_bonds();
+      create_bonds(lattice, c.cracked);
       const StiffnessModel model = StiffnessModel::objective;
       const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, model), model,
                                        BoundaryRule::cell);
