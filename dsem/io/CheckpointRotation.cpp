@@ -23,7 +23,7 @@ namespace dsem
 
   void CheckpointRotation::write(std::size_t step, const std::function<void(const fs::path &)> &write)
   {
-    // A checkpoint rewritten at the step it already holds (a restart's first write) is no older state.
+    // A rewrite at the step checkpoint.h5 already holds is no older state: nothing to keep.
     if (writer_ && n_kept_ > 1 && has_latest_ && latest_step_ != step && fs::exists(latest_))
       {
         const fs::path kept = directory_ / kept_file(latest_step_);
