@@ -41,7 +41,8 @@ namespace dsem
     // Recomputes the neighbourhood matrices after bonds were removed.
     void rebuild();
 
-    // Green-Lagrange strain of every sphere (6 per sphere).
+    // Green-Lagrange strain of every sphere (6 per sphere). A removed bond drops out through its
+    // zero weight, so rebuild() must follow every removal (DsemSystem::break_bonds does).
     void strains(const VectorField &u, std::vector<double> &strain) const;
 
     // Return mapping of every sphere from the committed state; writes the plastic strains of
