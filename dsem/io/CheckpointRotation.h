@@ -32,9 +32,6 @@ namespace dsem
     // every rank: checkpoint writes may be collective) and records that latest() now holds `step`.
     void write(std::size_t step, const std::function<void(const std::filesystem::path &)> &write);
 
-    // The steps kept as older copies, oldest first.
-    const std::deque<std::size_t> &kept_steps() const { return kept_; }
-
   private:
     std::filesystem::path directory_, latest_;
     std::size_t n_kept_;
