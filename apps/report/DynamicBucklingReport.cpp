@@ -457,7 +457,17 @@ namespace dsemfem
     const dsem::Stopwatch report_start;
     auto base = read_scene(options_.scene_file, options_.overrides, {});
     const dsem::Model &model = base->model();
-    const double area = model.geometry.size[1] * model.geometry.size[2];
+    // The solid cross-section normal to the load: the box's, less the voids' (a tube's bore;
+    // voids are taken not to overlap).
+    const dsem::Geometry &g = model.geometry;
+    double area = g.size[1] * g.size[2];
+    for (const dsem::Region &v : g.voids)
+      {
+        double cut = 1;
+        for (int d = 1; d < 3; ++d)
+          cut *= std::max(0.0, std::min(v.upper[d], g.upper()[d]) - std::max(v.lower[d], g.origin[d]));
+        area -= cut;
+      }
     const double squash_load = model.material.yield_stress * area;
     nlohmann::json report{{"scene", options_.scene_file},
                           {"title", model.title},

@@ -53,6 +53,12 @@ namespace dsemfem
                    "spheres. slit: a through-thickness segment in the xy plane; rectangle: centre, normal,\n"
                    "in-plane direction and half-extents. Each must lie inside the body.\n"
                    "Example: slit(0.09, 0.1, 0.11, 0.1)");
+    s.declare_text("voids", "", "a ';'-separated list of box(x0, y0, z0, x1, y1, z1)",
+                   "Empty boxes cut out of the body, e.g. the bore of a square tube. DSEM only (modules = dsem,\n"
+                   "one MPI rank): the lattice sites strictly inside a void hold no sphere (no bonds, no mass, in\n"
+                   "no region, never in contact, not written to the fields), so a sphere next to a void is a\n"
+                   "surface sphere. Each void must lie inside the body and leave spheres outside it.\n"
+                   "Example (a 40 x 40 mm tube with 2 mm walls along x): box(-1, 0.002, 0.002, 1, 0.038, 0.038)");
     s.leave_subsection();
 
     s.enter_subsection("Initial conditions");
@@ -336,6 +342,20 @@ namespace dsemfem
               (crack.centre[d] < model.geometry.origin[d] - tol || crack.centre[d] > upper[d] + tol))
             throw InputError("Geometry/cracks", entry, "a crack whose centre lies inside the body (a crack outside the body)");
         model.geometry.cracks.push_back(crack);
+      }
+
+    for (const std::string &entry : entries_of(prm, {"Geometry"}, "voids", "Geometry/voids"))
+      {
+        const dsem::Region v = parse_region(entry, "Geometry/voids", entry);
+        if (v.kind != dsem::Region::Kind::box)
+          throw InputError("Geometry/voids", entry, "a box(x0, y0, z0, x1, y1, z1)");
+        const auto upper = model.geometry.upper();
+        bool overlaps = true;
+        for (int d = 0; d < 3; ++d)
+          overlaps = overlaps && v.lower[d] < upper[d] && v.upper[d] > model.geometry.origin[d] && v.lower[d] < v.upper[d];
+        if (!overlaps)
+          throw InputError("Geometry/voids", entry, "a box with x0 < x1, y0 < y1, z0 < z1 that overlaps the body");
+        model.geometry.voids.push_back(v);
       }
 
     model.constraints = parse_constraints(prm);

@@ -35,6 +35,10 @@ namespace dsemfem
         schema_->check_ranges(*prm_);
         modules_ = ModelSection::parse_modules(*prm_);
         model_ = ModelSection::parse(*prm_);
+        // Voids are lattice sites without spheres; the FE mesh is a box.
+        if (modules_.name != "dsem" && !model_.geometry.voids.empty())
+          throw dsem::InputError("Geometry/voids", model_.geometry.voids.front().text,
+                                 "empty with modules = " + modules_.name + " (voids are for modules = dsem)");
       }
     catch (const dsem::InputError &e)
       {

@@ -493,7 +493,12 @@ namespace dsem
 
     // One pass over the rows: a row's bonds and then its cells, while the rows they read and
     // write are still in cache (the cells as a second pass re-streamed u and f).
+    const std::uint8_t *row_has_terms = k.row_has_terms().data();
     return for_each_row(ny, nz, zero_row, [&](int j, int kz) -> double {
+      // A row without bonds or cells (a void's empty sites) has nothing to add: its forces are
+      // zeroed by zero_row, and the rows bonded to it own those bonds.
+      if (!row_has_terms[j + static_cast<std::size_t>(ny) * kz])
+        return 0.0;
       const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * kz);
       double *const scratch = buffers.get(25, nx);
       double energy = row_bonds(j, kz, row, scratch);

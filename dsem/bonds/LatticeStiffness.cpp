@@ -1,5 +1,7 @@
 #include "dsem/bonds/LatticeStiffness.h"
 
+#include <algorithm>
+
 #include <map>
 #include <stdexcept>
 
@@ -192,12 +194,20 @@ namespace dsem
     };
     row_interior_bond_codes_.assign(nd * n_rows, 0);
     row_interior_cell_codes_.assign(n_rows, 0);
+    row_has_terms_.assign(n_rows, 0);
+    auto any = [](const std::uint8_t *c, int count) { return std::any_of(c, c + count, [](std::uint8_t v) { return v != 0; }); };
     for (std::size_t row = 0; row < n_rows; ++row)
       {
+        bool terms = any(cell_codes_.data() + row * nx, nx - 1);
         for (int d = 0; d < nd; ++d)
-          row_interior_bond_codes_[d * n_rows + row] =
-            interior(bond_codes_.data() + d * n_spheres + row * nx, nx - CubicLattice::directions()[d][0]);
+          {
+            const std::uint8_t *c = bond_codes_.data() + d * n_spheres + row * nx;
+            const int count = nx - CubicLattice::directions()[d][0];
+            row_interior_bond_codes_[d * n_rows + row] = interior(c, count);
+            terms = terms || any(c, count);
+          }
         row_interior_cell_codes_[row] = interior(cell_codes_.data() + row * nx, nx - 1);
+        row_has_terms_[row] = terms ? 1 : 0;
       }
   }
 } // namespace dsem

@@ -95,10 +95,14 @@ namespace dsem
     std::vector<std::size_t> fill(start.begin(), start.end() - 1);
     for (std::size_t s = 0; s < n; ++s)
       order[fill[bin_of[s]]++] = s;
+    // Empty sites (voids) are in the bins but touch nothing.
+    const CubicLattice &lat = lattice_;
     const double h2 = h * h;
     pairs_.clear();
     for (std::size_t s = 0; s < n; ++s)
       {
+        if (lat.is_empty_site(s))
+          continue;
         const std::size_t b = bin_of[s];
         const long bx = static_cast<long>(b % bins[0]), by = static_cast<long>((b / bins[0]) % bins[1]),
                    bz = static_cast<long>(b / (bins[0] * bins[1]));
@@ -113,7 +117,7 @@ namespace dsem
                 for (std::size_t k = start[c]; k < start[c + 1]; ++k)
                   {
                     const std::size_t t = order[k];
-                    if (t <= s)
+                    if (t <= s || lat.is_empty_site(t))
                       continue;
                     const auto r = separation(s, t, u);
                     if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < h2 && !bonded(s, t))

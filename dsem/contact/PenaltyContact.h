@@ -5,7 +5,7 @@
 // evaluation costs one pass over the displacements and the few listed pairs. The pairs are
 // visited in (s, t) order, so the forces do not depend on when the list was built (nor on the
 // skin). Bonded pairs (intact bonds) never interact through contact; broken or never-created
-// bonds do.
+// bonds do. Empty lattice sites (voids) take no part.
 #pragma once
 
 #include "dsem/base/VectorField.h"

@@ -28,13 +28,35 @@ namespace dsem
       {
         fields_ = std::make_unique<XdmfPointWriter>(folder.directory(), "fields");
         const CubicLattice &lattice = system.lattice();
-        std::vector<std::int32_t> sphere_class(lattice.n_spheres());
+        std::vector<std::int32_t> sphere_class, site;
         for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
-          sphere_class[s] = static_cast<std::int32_t>(lattice.sphere_class(s));
+          if (!lattice.is_empty_site(s))
+            {
+              sphere_class.push_back(static_cast<std::int32_t>(lattice.sphere_class(s)));
+              site.push_back(static_cast<std::int32_t>(s));
+              if (lattice.has_empty_sites())
+                written_spheres_.push_back(s);
+            }
         fields_->add_static_field("class", sphere_class);
-        fields_->add_static_field("mass", FieldKind::scalar, system.mass());
-        fields_->add_static_field("volume", FieldKind::scalar, system.volume());
+        if (lattice.has_empty_sites())
+          fields_->add_static_field("site", site);
+        std::vector<double> buffer;
+        const double *mass = written(system.mass().data(), 1, buffer);
+        fields_->add_static_field("mass", FieldKind::scalar, std::vector<double>(mass, mass + sphere_class.size()));
+        const double *volume = written(system.volume().data(), 1, buffer);
+        fields_->add_static_field("volume", FieldKind::scalar, std::vector<double>(volume, volume + sphere_class.size()));
       }
+  }
+
+  const double *DsemOutput::written(const double *values, unsigned int components, std::vector<double> &buffer) const
+  {
+    if (written_spheres_.empty())
+      return values;
+    buffer.resize(components * written_spheres_.size());
+    for (std::size_t i = 0; i < written_spheres_.size(); ++i)
+      for (unsigned int c = 0; c < components; ++c)
+        buffer[components * i + c] = values[components * written_spheres_[i] + c];
+    return buffer.data();
   }
 
   void DsemOutput::write_fields(double time, const VectorField &u, const VectorField &v, const VectorField &force,
@@ -54,22 +76,24 @@ namespace dsem
     LatticeState scratch = state;
     const InternalForce::Context context = system_.context(state, scratch, nullptr);
     system_.internal_force().sphere_stress(u, system_.volume(), stress, &context);
-    fields_->begin_step(time, x.data(), n);
-    fields_->add_field("displacement", FieldKind::vector, u.interleaved().data());
-    fields_->add_field("velocity", FieldKind::vector, v.interleaved().data());
-    fields_->add_field("force", FieldKind::vector, force.interleaved().data());
-    fields_->add_field("stress", FieldKind::tensor, stress.data());
+    std::vector<double> buffer;
+    fields_->begin_step(time, written(x.data(), 3, buffer), written_spheres_.empty() ? n : written_spheres_.size());
+    fields_->add_field("displacement", FieldKind::vector, written(u.interleaved().data(), 3, buffer));
+    fields_->add_field("velocity", FieldKind::vector, written(v.interleaved().data(), 3, buffer));
+    fields_->add_field("force", FieldKind::vector, written(force.interleaved().data(), 3, buffer));
+    fields_->add_field("stress", FieldKind::tensor, written(stress.data(), 9, buffer));
     if (system_.settings().fracture())
-      fields_->add_field("damage", FieldKind::scalar, system_.damage().data());
+      fields_->add_field("damage", FieldKind::scalar, written(system_.damage().data(), 1, buffer));
     if (!state.equivalent_plastic_strain.empty())
       {
-        fields_->add_field("equivalent_plastic_strain", FieldKind::scalar, state.equivalent_plastic_strain.data());
+        fields_->add_field("equivalent_plastic_strain", FieldKind::scalar,
+                           written(state.equivalent_plastic_strain.data(), 1, buffer));
         std::vector<double> tensor(9 * n);
         const int index[9] = {0, 5, 4, 5, 1, 3, 4, 3, 2};
         for (std::size_t s = 0; s < n; ++s)
           for (int c = 0; c < 9; ++c)
             tensor[9 * s + c] = state.plastic_strain[6 * s + index[c]];
-        fields_->add_field("plastic_strain", FieldKind::tensor, tensor.data());
+        fields_->add_field("plastic_strain", FieldKind::tensor, written(tensor.data(), 9, buffer));
       }
     if (!state.bond_plastic_elongation.empty())
       {
@@ -86,7 +110,7 @@ namespace dsem
                 plastic[s] = std::max(plastic[s], e);
                 plastic[j] = std::max(plastic[j], e);
               }
-        fields_->add_field("bond_plastic_strain", FieldKind::scalar, plastic.data());
+        fields_->add_field("bond_plastic_strain", FieldKind::scalar, written(plastic.data(), 1, buffer));
       }
     fields_->end_step();
   }

@@ -1,7 +1,8 @@
 // What a DSEM run writes into its run folder: field snapshots of the spheres (fields.xdmf +
 // fields.h5: displacement, velocity, force, Love-Weber stress, damage, plastic strain; class,
 // mass, volume as static fields) and history.csv (energies, plastic work, broken bonds, contact
-// overlap, probe displacements, support reactions).
+// overlap, probe displacements, support reactions). Empty lattice sites (voids) are not written;
+// then a static field "site" gives each point's lattice index.
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -50,7 +51,12 @@ namespace dsem
     std::size_t n_field_outputs() const { return fields_ ? fields_->n_steps() : 0; }
 
   private:
+    // values (components per sphere) of the written spheres only: values itself when every site
+    // holds a sphere, else gathered into buffer.
+    const double *written(const double *values, unsigned int components, std::vector<double> &buffer) const;
+
     const DsemSystem &system_;
+    std::vector<std::size_t> written_spheres_; // empty: all
     std::unique_ptr<XdmfPointWriter> fields_;
     std::unique_ptr<CsvWriter> history_;
     std::vector<NamedSet> probes_, reactions_;

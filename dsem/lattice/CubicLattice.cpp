@@ -42,6 +42,19 @@ namespace dsem
              first_centre_[2] + g[2] * spacing_}};
   }
 
+  void CubicLattice::set_empty_sites(const std::vector<std::uint8_t> &empty_site)
+  {
+    if (empty_site.size() != n_spheres_)
+      throw std::invalid_argument("CubicLattice::set_empty_sites: one flag per site");
+    n_empty_sites_ = 0;
+    for (std::uint8_t e : empty_site)
+      n_empty_sites_ += e != 0;
+    if (n_empty_sites_ > 0)
+      empty_site_ = empty_site;
+    else
+      empty_site_.clear();
+  }
+
   void CubicLattice::create_bonds(const BondPredicate &keep)
   {
     ++bond_revision_;
@@ -52,8 +65,9 @@ namespace dsem
         for (int d = 0; d < n_directions; ++d)
           {
             const Index3 &e = directions()[d];
-            const bool present = inside(g[0] + e[0], g[1] + e[1], g[2] + e[2]) &&
-                                 (!keep || keep(s, static_cast<std::size_t>(s + offsets_[d])));
+            const std::size_t t = static_cast<std::size_t>(s + offsets_[d]);
+            const bool present = inside(g[0] + e[0], g[1] + e[1], g[2] + e[2]) && !is_empty_site(s) &&
+                                 !is_empty_site(t) && (!keep || keep(s, t));
             bond_state_[n_directions * s + d] = present ? 1 : 0;
             n_bonds_ += present;
           }
@@ -100,7 +114,13 @@ namespace dsem
   bool CubicLattice::geometric_cell(std::size_t s) const
   {
     const Index3 g = grid_index(s);
-    return g[0] + 1 < n_[0] && g[1] + 1 < n_[1] && g[2] + 1 < n_[2];
+    if (!(g[0] + 1 < n_[0] && g[1] + 1 < n_[1] && g[2] + 1 < n_[2]))
+      return false;
+    if (n_empty_sites_ > 0)
+      for (std::size_t q : cell_spheres(s))
+        if (empty_site_[q])
+          return false;
+    return true;
   }
 
   int CubicLattice::n_neighbours(std::size_t s) const
@@ -178,7 +198,7 @@ namespace dsem
         for (int c = 0; c < 2; ++c)
           {
             const int i = g[0] - a, j = g[1] - b, k = g[2] - c;
-            count += (i >= 0 && j >= 0 && k >= 0 && i + 1 < n_[0] && j + 1 < n_[1] && k + 1 < n_[2]);
+            count += inside(i, j, k) && geometric_cell(index(i, j, k));
           }
     return count;
   }

@@ -5,7 +5,9 @@
 // Everything regular is implicit: sphere s sits at grid index (i, j, k), s = i + nx (j + ny k);
 // bond (s, d) joins s to s + offset(d) for one of the 9 forward directions d; cell s has sphere s
 // as its lower corner. Per bond and per cell one byte records presence (0 = absent), so bonds can
-// be left out through a predicate (cracks) or broken later without changing the layout.
+// be left out through a predicate (cracks) or broken later without changing the layout. Sites
+// may hold no sphere (voids of the body, a tube's bore): such a site keeps its index, so the
+// layout stays implicit, but it has no bonds, no cells and no volume.
 #pragma once
 
 #include "dsem/lattice/GeometryConvention.h"
@@ -32,8 +34,14 @@ namespace dsem
     // n: spheres per direction (each >= 2); spacing L; first_centre: centre of sphere (0,0,0).
     CubicLattice(Index3 n, double spacing, Point first_centre, GeometryConvention convention);
 
-    // Creates every bond the predicate keeps (all by default) and then the cells whose 12 edges and
-    // 12 face diagonals all exist.
+    // Marks the sites that hold no sphere (empty_site[s] != 0), before create_bonds.
+    void set_empty_sites(const std::vector<std::uint8_t> &empty_site);
+    bool has_empty_sites() const { return n_empty_sites_ > 0; }
+    std::size_t n_empty_sites() const { return n_empty_sites_; }
+    bool is_empty_site(std::size_t s) const { return n_empty_sites_ > 0 && empty_site_[s] != 0; }
+
+    // Creates every bond between two spheres that the predicate keeps (all by default) and then
+    // the cells whose 12 edges and 12 face diagonals all exist.
     void create_bonds(const BondPredicate &keep = {});
 
     static const std::array<Index3, n_directions> &directions();
@@ -69,7 +77,7 @@ namespace dsem
     const std::vector<std::uint8_t> &bond_state() const { return bond_state_; }
     bool has_cell(std::size_t s) const { return cell_state_[s] != 0; }
     const std::vector<std::uint8_t> &cell_state() const { return cell_state_; }
-    // A cell whose 8 spheres exist (owns volume even when cut by a crack).
+    // A cell whose 8 sites hold spheres (owns volume even when cut by a crack).
     bool geometric_cell(std::size_t s) const;
 
     std::size_t n_bonds() const { return n_bonds_; }
@@ -100,6 +108,8 @@ namespace dsem
     std::array<std::ptrdiff_t, n_directions> offsets_;
     std::vector<std::uint8_t> bond_state_;
     std::vector<std::uint8_t> cell_state_;
+    std::vector<std::uint8_t> empty_site_; // sized only when there are empty sites
+    std::size_t n_empty_sites_ = 0;
     std::size_t n_bonds_ = 0;
     std::size_t n_cells_ = 0;
     std::size_t bond_revision_ = 0;

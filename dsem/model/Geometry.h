@@ -1,7 +1,9 @@
-// The body: an axis-aligned box (a plate is a box thin in z), possibly with cracks.
+// The body: an axis-aligned box (a plate is a box thin in z), possibly with cracks, and with
+// empty boxes (voids) cut out of it (a square tube is a box less its bore).
 #pragma once
 
 #include "dsem/model/Crack.h"
+#include "dsem/model/Region.h"
 
 #include <array>
 #include <vector>
@@ -13,6 +15,21 @@ namespace dsem
     std::array<double, 3> origin{{0, 0, 0}};
     std::array<double, 3> size{{1, 1, 1}};
     std::vector<Crack> cracks; // pre-existing cracks: no bond crosses them
+    std::vector<Region> voids; // boxes: lattice sites strictly inside one hold no sphere
+
+    // Does the point lie strictly inside a void (more than tol inside its every face)?
+    bool in_void(const std::array<double, 3> &x, double tol) const
+    {
+      for (const Region &v : voids)
+        {
+          bool inside = true;
+          for (int d = 0; d < 3 && inside; ++d)
+            inside = x[d] > v.lower[d] + tol && x[d] < v.upper[d] - tol;
+          if (inside)
+            return true;
+        }
+      return false;
+    }
 
     std::array<double, 3> upper() const
     {

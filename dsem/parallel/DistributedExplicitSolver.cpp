@@ -66,6 +66,9 @@ namespace dsem
              "0 on several MPI ranks: DSEM fracture is not distributed");
     if (settings.contact)
       refuse("DSEM/Contact/enabled", "true", "false on several MPI ranks: DSEM contact is not distributed");
+    if (!model.geometry.voids.empty())
+      refuse("Geometry/voids", model.geometry.voids.front().text,
+             "empty on several MPI ranks: voids are not distributed");
   }
 
   DistributedExplicitSolver::DistributedExplicitSolver(const Model &model, const DsemSettings &settings)

@@ -134,6 +134,17 @@ namespace dsem
           }
         pattern_[s] = it->second;
       }
+    const int nx = lattice_.n()[0];
+    const std::size_t n_rows = n / nx;
+    empty_row_.assign(n_rows, 0);
+    if (lattice_.has_empty_sites())
+      for (std::size_t r = 0; r < n_rows; ++r)
+        {
+          bool all = true;
+          for (int i = 0; i < nx && all; ++i)
+            all = lattice_.is_empty_site(r * nx + i);
+          empty_row_[r] = all ? 1 : 0;
+        }
   }
 
   void SpherePlasticity::strains(const VectorField &u, std::vector<double> &strain) const
@@ -158,17 +169,22 @@ namespace dsem
     // neighbour t. The forward slots first, rows in parallel (a row writes only its own spheres);
     // then the backward slots one direction at a time (a direction maps distinct rows to
     // distinct rows). Every G entry sums its terms in the same order on any number of threads.
+    // A row of empty sites (a void) has no bonds: its gradients stay zero, and its bonds' loops
+    // are skipped (from it and into it).
 #pragma omp parallel
     {
 #pragma omp for schedule(static)
       for (long r = 0; r < n_rows; ++r)
         {
+          if (empty_row_[r])
+            continue;
           const int j = static_cast<int>(r % ny), kz = static_cast<int>(r / ny);
           const std::size_t row = static_cast<std::size_t>(nx) * r;
           for (int d = 0; d < nd; ++d)
             {
               const auto &e = CubicLattice::directions()[d];
-              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz)
+              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz ||
+                  empty_row_[r + e[1] + static_cast<long>(ny) * e[2]])
                 continue;
               const std::ptrdiff_t off = lattice_.offset(d);
               const int count = nx - e[0];
@@ -193,7 +209,8 @@ namespace dsem
           for (long r = 0; r < n_rows; ++r)
             {
               const int j = static_cast<int>(r % ny), kz = static_cast<int>(r / ny);
-              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz)
+              if (j + e[1] < 0 || j + e[1] >= ny || kz + e[2] < 0 || kz + e[2] >= nz || empty_row_[r] ||
+                  empty_row_[r + e[1] + static_cast<long>(ny) * e[2]])
                 continue;
               const std::size_t row = static_cast<std::size_t>(nx) * r;
 #pragma omp simd
@@ -235,6 +252,8 @@ namespace dsem
 #pragma omp parallel for schedule(static) reduction(+ : n_flowing)
     for (std::size_t s = 0; s < n; ++s)
       {
+        if (lattice_.is_empty_site(s))
+          continue; // no sphere: its strains stay zero
         J2ReturnMapping::Symmetric e, p_old, p_new, sigma;
         for (int c = 0; c < 6; ++c)
           e[c] = strain[6 * s + c], p_old[c] = committed.plastic_strain[6 * s + c];

@@ -63,6 +63,7 @@ namespace dsem
     static constexpr int n_bond_slots = 2 * CubicLattice::n_directions; // forward d, backward d
 
     std::vector<std::uint16_t> pattern_; // per sphere: index into weights_
+    std::vector<std::uint8_t> empty_row_; // per lattice row: 1 when all its sites are empty (a void)
     // Per neighbourhood pattern: G[a][c] = sum over bond slots b of (u_j - u_i)_a weights[c][b].
     std::vector<std::array<std::array<double, n_bond_slots>, 3>> weights_;
     // strains(): the gradients as nine arrays of n (kept between calls: no allocation per step;

@@ -61,7 +61,7 @@ namespace dsem
       << " H " << m.material.hardening_modulus << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
       << " beta " << d.rayleigh_beta << " cundall " << d.cundall_alpha << "; fracture " << d.critical_stretch << " "
       << d.critical_plastic_strain << " contact " << d.contact << " " << d.contact_stiffness_factor << "; cracks "
-      << m.geometry.cracks.size() << " constraints " << s.constraints().size();
+      << m.geometry.cracks.size() << " voids " << m.geometry.voids.size() << " empty sites " << s.lattice().n_empty_sites() << " constraints " << s.constraints().size();
     // The constrained dofs themselves, folded into one number.
     std::uint64_t hash = 1469598103934665603ull;
     for (const auto &c : s.constraints())
@@ -88,10 +88,14 @@ namespace dsem
     const CubicLattice &lattice = s.lattice();
     std::array<std::size_t, 5> classes{};
     for (std::size_t i = 0; i < lattice.n_spheres(); ++i)
-      ++classes[static_cast<int>(lattice.sphere_class(i))];
+      if (!lattice.is_empty_site(i))
+        ++classes[static_cast<int>(lattice.sphere_class(i))];
     const SpringConstants &k = s.stiffness().interior();
+    const std::size_t n_spheres = lattice.n_spheres() - lattice.n_empty_sites();
     nlohmann::json d;
-    d["n_spheres"] = lattice.n_spheres();
+    d["n_spheres"] = n_spheres;
+    if (lattice.has_empty_sites())
+      d["n_empty_sites"] = lattice.n_empty_sites(); // lattice sites inside Geometry/voids
     d["n_bonds"] = lattice.n_bonds();
     d["n_cells"] = lattice.n_cells();
     d["grid"] = {lattice.n()[0], lattice.n()[1], lattice.n()[2]};
@@ -102,7 +106,7 @@ namespace dsem
     d["boundary_rule"] = name_of(s.settings().boundary_rule);
     d["class_counts"] = {{"interior", classes[0]}, {"surface", classes[1]}, {"edge", classes[2]},
                          {"corner", classes[3]}, {"other", classes[4]}};
-    d["boundary_fraction"] = 1.0 - double(classes[0]) / lattice.n_spheres();
+    d["boundary_fraction"] = 1.0 - double(classes[0]) / n_spheres;
     d["springs"] = {{"kn_edge", k.kn_edge}, {"ks_edge", k.ks_edge}, {"kn_diagonal", k.kn_diagonal},
                     {"ks_diagonal", k.ks_diagonal}, {"volumetric_modulus", k.volumetric_modulus}};
     d["total_mass"] = s.total_mass();
@@ -114,8 +118,10 @@ namespace dsem
     d["interior_critical_step"] = s.interior_critical_step();
     d["time_step"] = time_step_;
     summary["dsem"] = d;
-    folder.message(format("DSEM lattice: %.0f spheres (%.0f x ", double(lattice.n_spheres()), lattice.n()[0]) +
-                   format("%.0f x %.0f), ", lattice.n()[1], lattice.n()[2]) +
+    folder.message(format("DSEM lattice: %.0f spheres (%.0f x ", double(n_spheres), lattice.n()[0]) +
+                   format("%.0f x %.0f", lattice.n()[1], lattice.n()[2]) +
+                   (lattice.has_empty_sites() ? format(" sites, %.0f of them in voids), ", double(lattice.n_empty_sites()))
+                                              : std::string("), ")) +
                    format("L = %.6g m, %.0f bonds, ", lattice.spacing(), double(lattice.n_bonds())) +
                    format("%.1f%% boundary spheres", 100.0 * d["boundary_fraction"].get<double>()));
     folder.message(std::string("DSEM model: ") + name_of(s.settings().stiffness_model) + " springs, " +
@@ -250,7 +256,9 @@ namespace dsem
     summary["max_contact_overlap"] = integrator.max_contact_overlap();
     // The steps this process ran (a restart runs from the checkpoint's step on).
     const double steps_run = double(n_steps - (first_step - 1));
-    summary["sphere_steps_per_second"] = seconds > 0 ? steps_run * double(s.n_spheres()) / seconds : 0.0;
+    // Spheres, not lattice sites: a void's empty sites cost little (the kernel skips their rows).
+    const double n_spheres = double(s.n_spheres() - s.lattice().n_empty_sites());
+    summary["sphere_steps_per_second"] = seconds > 0 ? steps_run * n_spheres / seconds : 0.0;
     nlohmann::json probes, reaction_json;
     for (const auto &p : output.probes())
       probes[p.name] = vector_json(output.mean_displacement(p, u_));

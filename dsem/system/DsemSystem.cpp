@@ -103,6 +103,27 @@ namespace dsem
     const LatticeGrid grid = lattice_grid(model_, settings_);
     const double L = grid.spacing;
     lattice_ = std::make_unique<CubicLattice>(grid.n, L, grid.first_centre, settings_.convention);
+    if (!model_.geometry.voids.empty())
+      {
+        // A site strictly inside a void (by more than round-off) holds no sphere.
+        const std::size_t n = lattice_->n_spheres();
+        std::vector<std::uint8_t> empty(n, 0);
+        for (std::size_t s = 0; s < n; ++s)
+          empty[s] = model_.geometry.in_void(lattice_->reference_position(s), 1e-6 * L) ? 1 : 0;
+        for (const Region &v : model_.geometry.voids)
+          {
+            const Geometry only{model_.geometry.origin, model_.geometry.size, {}, {v}};
+            bool removes = false;
+            for (std::size_t s = 0; s < n && !removes; ++s)
+              removes = only.in_void(lattice_->reference_position(s), 1e-6 * L);
+            if (!removes)
+              throw InputError("Geometry/voids", v.text,
+                               "a void that contains at least one lattice site (spacing " + text(L) + ")");
+          }
+        lattice_->set_empty_sites(empty);
+        if (lattice_->n_empty_sites() == n)
+          throw InputError("Geometry/voids", model_.geometry.voids.front().text, "voids that leave some of the body");
+      }
     // Bonds never cross a crack (nor what the caller's filter excludes).
     const std::vector<Crack> &cracks = model_.geometry.cracks;
     const CubicLattice &lat = *lattice_;
@@ -149,10 +170,12 @@ namespace dsem
     for (std::size_t s = 0; s < n; ++s)
       {
         // Owned volume: 1/8 of every basic cube around the sphere (centres), a full cube (filled).
-        volume_[s] = settings_.convention == GeometryConvention::centres
-                       ? cube * lattice_->n_geometric_cells_around(s) / 8.0
-                       : cube;
-        mass_[s] = model_.material.density * volume_[s];
+        volume_[s] = lattice_->is_empty_site(s)                           ? 0.0
+                     : settings_.convention == GeometryConvention::centres ? cube * lattice_->n_geometric_cells_around(s) / 8.0
+                                                                           : cube;
+        // An empty site keeps a nominal mass, so that nothing divides by zero; it is flagged as
+        // constrained (build_constraints) and has no bonds, so that mass never moves.
+        mass_[s] = model_.material.density * (lattice_->is_empty_site(s) ? cube : volume_[s]);
       }
   }
 
@@ -193,6 +216,10 @@ namespace dsem
       }
     if (settings.boundary_rule == BoundaryRule::calibrated)
       {
+        if (!model.geometry.voids.empty())
+          throw InputError("DSEM/boundary rule", "calibrated",
+                           "seed, cell or uniform with Geometry/voids (the calibrated factors are those of a plate "
+                           "through its thinnest direction)");
         if (settings.stiffness_model != StiffnessModel::objective || settings.convention != GeometryConvention::centres)
           throw InputError("DSEM/boundary rule", "calibrated",
                            "calibrated only with stiffness model = objective and convention = centres (use cell, uniform "
@@ -421,8 +448,8 @@ namespace dsem
   double DsemSystem::total_mass() const
   {
     double m = 0;
-    for (double v : mass_)
-      m += v;
+    for (std::size_t s = 0; s < mass_.size(); ++s)
+      m += lattice_->is_empty_site(s) ? 0.0 : mass_[s];
     return m;
   }
 
@@ -461,13 +488,16 @@ namespace dsem
               const double d2 = (x[0] - region.lower[0]) * (x[0] - region.lower[0]) +
                                 (x[1] - region.lower[1]) * (x[1] - region.lower[1]) +
                                 (x[2] - region.lower[2]) * (x[2] - region.lower[2]);
-              if (d2 < best_distance)
+              if (d2 < best_distance && !lat.is_empty_site(s))
                 best_distance = d2, best = s;
             }
           spheres.push_back(best);
           break;
         }
       }
+    if (lat.has_empty_sites())
+      spheres.erase(std::remove_if(spheres.begin(), spheres.end(), [&](std::size_t s) { return lat.is_empty_site(s); }),
+                    spheres.end());
     if (spheres.empty())
       throw InputError(parameter, region.text, "a region that contains at least one sphere");
     return spheres;
@@ -500,6 +530,13 @@ namespace dsem
               constrained_[dof] = 1;
             }
       }
+    // Empty sites stay where they are: no force ever acts on them, and flagged as constrained
+    // (without an entry in constraints_, which the explicit step walks every step) they keep
+    // u = v = 0 and are left out of static solves, whose tangent has no stiffness there.
+    for (std::size_t s = 0; s < n_spheres(); ++s)
+      if (lattice_->is_empty_site(s))
+        for (int d = 0; d < 3; ++d)
+          constrained_[3 * s + d] = 1;
   }
 
   bool DsemSystem::has_velocity_constraints() const

@@ -128,7 +128,8 @@ namespace dsem
 
     const std::vector<DofConstraint> &constraints() const { return constraints_; }
     bool is_constrained(std::size_t dof) const { return constrained_[dof] != 0; }
-    // One flag per dof (3 s + c): 1 when constrained.
+    // One flag per dof (3 s + c): 1 when constrained, or of an empty site (a void; those have no
+    // entry in constraints()).
     const std::vector<std::uint8_t> &constrained_flags() const { return constrained_; }
     bool has_velocity_constraints() const;
 

@@ -41,7 +41,8 @@ TEST(DistributedExplicit, RefusesFeaturesThatAreNotDistributed)
     {"Material/plasticity", [](Model &m, DsemSettings &) { m.material.plasticity = PlasticityModel::spring; }},
     {"DSEM/Fracture/critical stretch", [](Model &, DsemSettings &s) { s.critical_stretch = 0.01; }},
     {"DSEM/Fracture/critical plastic strain", [](Model &, DsemSettings &s) { s.critical_plastic_strain = 0.1; }},
-    {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }}};
+    {"DSEM/Contact/enabled", [](Model &, DsemSettings &s) { s.contact = true; }},
+    {"Geometry/voids", [](Model &m, DsemSettings &) { m.geometry.voids.push_back(Region::parse("box(0, 0, 0, 0.01, 0.01, 0.01)")); }}};
   for (const auto &[parameter, change] : refused)
     {
       Model m = base;

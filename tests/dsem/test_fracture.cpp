@@ -367,6 +367,36 @@ TEST(Contact, NeighbourListFindsWhatTheAllPairsSearchFinds)
   EXPECT_NEAR(after.max_overlap, 0.2 * L, 1e-15);
 }
 
+TEST(Contact, EmptySitesOfAVoidTouchNothing)
+{
+  // A tube along x with walls one sphere thick (the sites off the y and z faces are empty). The
+  // wall sphere (2, 0, 2) pushed 0.7 L into the bore lies 0.3 L from the empty site (2, 1, 2) and
+  // more than L from every other site: no contact, since an empty site is no sphere.
+  const double L = 1e-3, k = 1e6;
+  CubicLattice lattice({{5, 5, 5}}, L, {{0, 0, 0}}, GeometryConvention::centres);
+  std::vector<std::uint8_t> empty(lattice.n_spheres(), 0);
+  for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+    {
+      const auto g = lattice.grid_index(s);
+      empty[s] = g[1] > 0 && g[1] < 4 && g[2] > 0 && g[2] < 4;
+    }
+  lattice.set_empty_sites(empty);
+  lattice.create_bonds();
+  PenaltyContact contact(lattice, k, 0.3 * L);
+  VectorField u(lattice.n_spheres()), f(lattice.n_spheres());
+  const std::size_t wall = lattice.index(2, 0, 2);
+  u.y[wall] = 0.7 * L; // 0.3 L from the empty site (2, 1, 2)
+  EXPECT_EQ(contact.add_forces(u, f).n_contacts, 0u);
+  std::size_t n_expected = 0;
+  all_pairs_contact_forces(lattice, u, k, n_expected);
+  EXPECT_EQ(n_expected, 1u); // the all-pairs search, which knows no voids, finds the empty site
+  // Pushed across the whole bore (3.4 L) to the opposite wall's sphere (2, 4, 2): one contact.
+  u.y[wall] = 3.4 * L;
+  const PenaltyContact::Statistics across = contact.add_forces(u, f);
+  EXPECT_EQ(across.n_contacts, 1u);
+  EXPECT_NEAR(across.max_overlap, 0.4 * L, 1e-15);
+}
+
 TEST(Fracture, PlasticStrainCriterionTriggersBeyondItsThreshold)
 {
   const double L = 1e-3, ey = 250e6 / 200e9;

@@ -29,11 +29,33 @@ namespace
     {}
   };
 
-  // All bonds, or (cracked) all but those across a slit between x = 3 L and 4 L over half the height.
-  void create_bonds(CubicLattice &lattice, bool cracked)
+  // What create_bonds leaves out: nothing, a crack, or a bore (a tube along x).
+  enum class Cut
   {
-    if (!cracked)
+    none,
+    crack,
+    bore
+  };
+
+  // All bonds; all but those across a slit between x = 3 L and 4 L over half the height (crack);
+  // or a tube along x with walls two spheres thick (one layer of cells, which the cell rule's
+  // stiffness needs): the sites two or more off the y and z faces are empty, so whole rows have
+  // no bonds (bore).
+  void create_bonds(CubicLattice &lattice, Cut cut)
+  {
+    if (cut == Cut::none)
       return lattice.create_bonds();
+    if (cut == Cut::bore)
+      {
+        std::vector<std::uint8_t> empty(lattice.n_spheres(), 0);
+        for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+          {
+            const auto g = lattice.grid_index(s);
+            empty[s] = g[1] > 1 && g[1] < lattice.n()[1] - 2 && g[2] > 1 && g[2] < lattice.n()[2] - 2;
+          }
+        lattice.set_empty_sites(empty);
+        return lattice.create_bonds();
+      }
     const double L = lattice.spacing();
     lattice.create_bonds([&](std::size_t a, std::size_t b) {
       const auto pa = lattice.reference_position(a), pb = lattice.reference_position(b);
@@ -188,7 +210,7 @@ TEST(Objectivity, ClassicModelResistsRigidRotations)
 
 TEST(InternalForce, RowKernelMatchesThePlainLoop)
 {
-  // Every elastic variant, thin and cracked lattices, one and two threads (two-plane slabs, an odd
+  // Every elastic variant, thin, cracked and hollow lattices, one and two threads (two-plane slabs, an odd
   // number of slabs), rows longer than a vector with a partial last vector. The force field is
   // filled with garbage first: the kernel zeroes each row itself before its first write.
   struct Case
@@ -196,19 +218,20 @@ TEST(InternalForce, RowKernelMatchesThePlainLoop)
     std::array<int, 3> n;
     StiffnessModel model;
     double nu;
-    bool cracked;
+    Cut cut;
   };
-  for (const Case &c : {Case{{{7, 5, 4}}, StiffnessModel::objective, 0.3, false},
-                        Case{{{2, 9, 3}}, StiffnessModel::objective, 0.2, false},
-                        Case{{{11, 3, 2}}, StiffnessModel::classic, 0.2, false},
-                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.25, true},
-                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.45, true},
-                        Case{{{12, 5, 7}}, StiffnessModel::objective, 0.3, false},
-                        Case{{{13, 6, 5}}, StiffnessModel::classic, 0.25, false}})
+  for (const Case &c : {Case{{{7, 5, 4}}, StiffnessModel::objective, 0.3, Cut::none},
+                        Case{{{2, 9, 3}}, StiffnessModel::objective, 0.2, Cut::none},
+                        Case{{{11, 3, 2}}, StiffnessModel::classic, 0.2, Cut::none},
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.25, Cut::crack},
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.45, Cut::crack},
+                        Case{{{9, 8, 6}}, StiffnessModel::objective, 0.3, Cut::bore},
+                        Case{{{12, 5, 7}}, StiffnessModel::objective, 0.3, Cut::none},
+                        Case{{{13, 6, 5}}, StiffnessModel::classic, 0.25, Cut::none}})
     {
       const double L = 1e-3;
       CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
-      create_bonds(lattice, c.cracked);
+      create_bonds(lattice, c.cut);
       const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, c.model), c.model,
                                        BoundaryRule::cell);
       const VectorField u = random_field(lattice.n_spheres(), 2e-5, 3);
@@ -241,19 +264,20 @@ TEST(ForceKernel, J2RowLoopMatchesThePlainLoopWithPlasticStrainsAndConjugate)
   // J2 lattices on objective springs without a tangential cell term run the row loop: the spring
   // acts on the elongation less X . e_p X / l of the mean plastic strain of its spheres, and adds
   // -dW/de_p to both. Against the plain loop, with random displacements (1% strain scale) and
-  // plastic strains (up to 2%), on intact and cracked lattices, 1 and 2 threads.
+  // plastic strains (up to 2%), on intact, cracked and hollow lattices, 1 and 2 threads.
   struct Case
   {
     std::array<int, 3> n;
     double nu;
-    bool cracked;
+    Cut cut;
   };
-  for (const Case &c : {Case{{{7, 5, 4}}, 0.3, false}, Case{{{12, 5, 7}}, 0.25, false}, Case{{{9, 8, 6}}, 0.45, true},
-                        Case{{{2, 9, 3}}, 0.3, false}})
+  for (const Case &c : {Case{{{7, 5, 4}}, 0.3, Cut::none}, Case{{{12, 5, 7}}, 0.25, Cut::none},
+                        Case{{{9, 8, 6}}, 0.45, Cut::crack}, Case{{{10, 7, 6}}, 0.3, Cut::bore},
+                        Case{{{2, 9, 3}}, 0.3, Cut::none}})
     {
       const double L = 1e-3;
       CubicLattice lattice(c.n, L, {{0, 0, 0}}, GeometryConvention::centres);
-      create_bonds(lattice, c.cracked);
+      create_bonds(lattice, c.cut);
       const StiffnessModel model = StiffnessModel::objective;
       const LatticeStiffness stiffness(lattice, StiffnessCalibration::interior(200e9, c.nu, L, model), model,
                                        BoundaryRule::cell);

@@ -82,3 +82,49 @@ TEST(CubicLattice, PredicateLeavesOutBondsAcrossAPlane)
   EXPECT_EQ(lattice.n_neighbours(lattice.index(2, 1, 1)), 13);
   EXPECT_EQ(lattice.n_neighbours(lattice.index(3, 1, 1)), 13);
 }
+
+TEST(CubicLattice, EmptySitesHaveNoBondsCellsOrVolumeAndTheirNeighboursAreSurfaceSpheres)
+{
+  // A square tube along x: 6 x 7 x 7 sites, the bore j, k in 2 ... 4 empty, walls 2 sites thick.
+  CubicLattice lattice({{6, 7, 7}}, 1.0, {{0, 0, 0}}, dsem::GeometryConvention::centres);
+  std::vector<std::uint8_t> empty(lattice.n_spheres(), 0);
+  auto in_bore = [](int j, int k) { return j >= 2 && j <= 4 && k >= 2 && k <= 4; };
+  for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+    {
+      const auto g = lattice.grid_index(s);
+      empty[s] = in_bore(g[1], g[2]);
+    }
+  lattice.set_empty_sites(empty);
+  lattice.create_bonds();
+  EXPECT_EQ(lattice.n_empty_sites(), 6u * 9u);
+  std::size_t bonds_at_empty = 0;
+  for (std::size_t s = 0; s < lattice.n_spheres(); ++s)
+    {
+      EXPECT_EQ(lattice.is_empty_site(s), empty[s] != 0);
+      if (empty[s])
+        {
+          EXPECT_EQ(lattice.n_neighbours(s), 0);
+          EXPECT_FALSE(lattice.has_cell(s));
+          EXPECT_EQ(lattice.n_geometric_cells_around(s), 0);
+        }
+      for (int d = 0; d < CubicLattice::n_directions; ++d)
+        if (lattice.has_bond(s, d) && (empty[s] || empty[s + lattice.offset(d)]))
+          ++bonds_at_empty;
+    }
+  EXPECT_EQ(bonds_at_empty, 0u);
+  // The bore's wall: a sphere of the inner face away from the tube's ends and the bore's edges has
+  // the 13 bonds of a surface sphere; along a bore edge 14, and across from it 17 (both other);
+  // the outer walls as on a box.
+  const std::size_t wall = lattice.index(2, 1, 3);
+  EXPECT_EQ(lattice.sphere_class(wall), SphereClass::surface);
+  EXPECT_EQ(lattice.n_neighbours(lattice.index(2, 1, 2)), 14);
+  EXPECT_EQ(lattice.n_neighbours(lattice.index(2, 1, 1)), 17);
+  EXPECT_EQ(lattice.sphere_class(lattice.index(2, 0, 3)), SphereClass::surface);
+  EXPECT_EQ(lattice.n_geometric_cells_around(wall), 4);
+  // Cells: the box's 5 x 6 x 6, less the 5 x 4 x 4 that touch an empty site.
+  EXPECT_EQ(lattice.n_cells(), 5u * 36u - 5u * 16u);
+  // No empty sites: the flags are dropped.
+  lattice.set_empty_sites(std::vector<std::uint8_t>(lattice.n_spheres(), 0));
+  EXPECT_FALSE(lattice.has_empty_sites());
+  EXPECT_FALSE(lattice.is_empty_site(wall));
+}

@@ -122,6 +122,13 @@ TEST(DsemRuns, BadDsemInputExitsWith2NamingTheParameter)
     {block, "Geometry/cracks = slot(0, 0, 1, 1)", "Geometry/cracks"},
     {block, "Initial conditions/velocity = x+ : 1, 2", "Initial conditions/velocity"},
     {vibration, "Analysis/time step = 1e-6", "Analysis/time step"}, // above the stability bound
+    {block, "Geometry/voids = box(1, 1, 1, 2, 2, 2)", "Geometry/voids"},                           // outside the body
+    {block, "Geometry/voids = x+", "Geometry/voids"},                                              // not a box
+    {block, "Geometry/voids = box(0.0101, 0.0101, 0.0101, 0.0102, 0.0102, 0.0102)", "Geometry/voids"}, // no site in it
+    {block, "Geometry/voids = box(-1, -1, -1, 1, 1, 1)", "Geometry/voids"},                        // nothing left
+    {block, "Geometry/voids = box(0.01, 0.01, -1, 0.02, 0.02, 1)\" --set \"DSEM/boundary rule = calibrated",
+     "DSEM/boundary rule"},
+    {scene_path("fem_cantilever.prm"), "Geometry/voids = box(-1, -1, -1, 1, 1, 1)", "Geometry/voids"}, // FEM
   };
   for (const Case &c : cases)
     {
@@ -224,4 +231,31 @@ TEST(DsemRuns, FieldTimesAddSnapshotsAtTheFirstStepReachingThemAndOutOfRangeOnes
       EXPECT_NE(b.output.find("Output/field times"), std::string::npos) << b.output;
       EXPECT_FALSE(fs::exists(out)) << bad;
     }
+}
+
+TEST(DsemRuns, TubeSceneHasSpheresOnlyInItsWallsAndCrushesStably)
+{
+  // The progressive-buckling tube at L = 2 mm (2 sites through each wall), a few hundred steps of
+  // the 10 m/s crush: only the wall spheres exist (count, mass = rho x the walls' volume, fields),
+  // and the run is stable with contact on.
+  const fs::path out = fresh("tube");
+  const auto r = run_dsemfem("run " + scene_path("tube_progressive_buckling.prm") + " --quiet --out " + out.string() +
+                             " --set 'DSEM/sphere radius = 1e-3' --set 'Analysis/end time = 5e-5'"
+                             " --set 'Output/field times = 2.5e-5' --set 'Output/field outputs = 1'"
+                             " --set 'Output/history outputs = 20'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = read_json(out / "summary.json");
+  // 51 x 21 x 21 sites; the bore's 17 x 17 per x plane are empty.
+  const std::size_t n_walls = 51u * (21u * 21u - 17u * 17u);
+  EXPECT_EQ(s["dsem"]["n_spheres"].get<std::size_t>(), n_walls);
+  EXPECT_EQ(s["dsem"]["n_empty_sites"].get<std::size_t>(), 51u * 17u * 17u);
+  const double walls_volume = (0.04 * 0.04 - 0.036 * 0.036) * 0.1;
+  EXPECT_NEAR(s["dsem"]["total_mass"].get<double>(), 7850 * walls_volume, 1e-12 * 7850 * walls_volume);
+  EXPECT_LT(s["energies"]["balance_error_max"].get<double>(), 1e-2);
+  EXPECT_GT(std::abs(s["reactions"]["platen"][0].get<double>()), 0.0);
+  std::ifstream xdmf(out / "fields.xdmf");
+  const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Dimensions=\"" + std::to_string(n_walls) + " 3\""), std::string::npos) << text.substr(0, 2000);
+  EXPECT_EQ(text.find("Dimensions=\"" + std::to_string(51u * 21u * 21u) + " 3\""), std::string::npos);
+  EXPECT_NE(text.find("Name=\"site\""), std::string::npos);
 }
