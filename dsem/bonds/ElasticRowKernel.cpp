@@ -98,8 +98,9 @@ namespace dsem
     // displacement difference du = (dx, dy, dz) (towards the second sphere when stretched);
     // returns twice the energy (the caller halves the row's sum, exactly: one multiplication per
     // bond less). kn, ks: the bond's stiffness (0 for a lane that must add nothing). j2: the spring
-    // acts on the elongation less `plastic` (X . e_p X / l0), and `axial` is its force kn (elastic
-    // elongation).
+    // acts on the length less its plastic rest length l_p = sqrt(l0^2 + 2 l0 `plastic`) (`plastic`
+    // = X . e_p X / l0; InternalForce's bond law says why), and `axial` is its force kn (elastic
+    // elongation) times l0 / l_p, the factor of the conjugate.
     template <bool classic, bool j2 = false>
     __attribute__((always_inline)) inline double bond_law(double dx, double dy, double dz, const double X[3],
                                                           double l0, const double n[3], double kn, double ks,
@@ -126,11 +127,20 @@ namespace dsem
           const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
           const double numerator = dx * (X[0] + qx) + dy * (X[1] + qy) + dz * (X[2] + qz);
           // nr = elastic elongation / length (one division for both, as without plasticity).
-          const double nr = j2 ? (numerator - plastic * (length + l0)) / (length * (length + l0))
-                               : numerator / (length * (length + l0));
+          double rest = l0, nr;
+          if constexpr (j2)
+            {
+              // l - l_p = (numerator (l0 + l_p) - 2 l0 plastic (l + l0)) / ((l + l0)(l0 + l_p)):
+              // one division, as without plasticity.
+              rest = std::sqrt(l0 * l0 + 2 * l0 * plastic);
+              const double sum = l0 + rest;
+              nr = (numerator * sum - 2 * l0 * plastic * (length + l0)) / (length * (length + l0) * sum);
+            }
+          else
+            nr = numerator / (length * (length + l0));
           const double scale = kn * nr, elongation = nr * length;
           if constexpr (j2)
-            axial = kn * elongation;
+            axial = kn * elongation * l0 / rest;
           gx = scale * qx, gy = scale * qy, gz = scale * qz;
           return kn * elongation * elongation;
         }

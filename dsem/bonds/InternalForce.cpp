@@ -110,8 +110,19 @@ namespace dsem
             (length + g.length);
           if constexpr (want_stretch)
             stretch = elongation / g.length;
+          // j2: the spring's rest length is the bond's length under the plastic strain alone,
+          // l_p^2 = l0^2 + 2 X . e_p X (e_p a Green-Lagrange strain, as the sphere strains are),
+          // so that any purely plastic deformation leaves it unstressed, however large; taking
+          // l0 + X . e_p X / l0 instead hardened the lattice spuriously by ~E eps^2 / 2 (doubling
+          // the flow stress at 15% strain). dl_p / de_p = X (x) X / l_p: the conjugate's factor.
+          double rest_ratio = 1; // l0 / l_p
           if constexpr (P == Plastic::j2)
-            elongation -= (g.offset[0] * j2_offset[0] + g.offset[1] * j2_offset[1] + g.offset[2] * j2_offset[2]) / g.length;
+            {
+              const double q = g.offset[0] * j2_offset[0] + g.offset[1] * j2_offset[1] + g.offset[2] * j2_offset[2];
+              const double rest = std::sqrt(g.length * g.length + 2 * q);
+              elongation -= 2 * q / (g.length + rest); // l_p - l0 without cancellation
+              rest_ratio = g.length / rest;
+            }
           if constexpr (P == Plastic::spring)
             {
               const double yield = kn * g.length * yield_strain;
@@ -129,7 +140,7 @@ namespace dsem
           for (int c = 0; c < 3; ++c)
             f[c] = scale * d[c];
           if (axial_force)
-            *axial_force = kn * elongation;
+            *axial_force = kn * elongation * rest_ratio;
           return 0.5 * kn * elongation * elongation;
         }
     }

@@ -90,6 +90,29 @@ namespace dsem
           w[c][slot[i]] = P(c, i) / L;
       return w;
     }
+
+    // Adds t/2 I to a plastic Green-Lagrange strain p so that det(I + 2 p) = 1: a plastic
+    // deformation that keeps the volume at any size. The radial return's flow is trace-free,
+    // which keeps the volume only to first order (det(I + 2 p) = 1 - 3a^2 + ... for a uniaxial
+    // p = a diag(1, -1/2, -1/2): 3% of volume lost at 15% strain, which the lattice's
+    // volumetric term then resisted as if it were elastic). t solves the cubic
+    // det(M + t I) = t^3 + I1 t^2 + I2 t + I3 = 1 (M = I + 2 p) by Newton from 0.
+    void make_isochoric(J2ReturnMapping::Symmetric &p)
+    {
+      const double m[6] = {1 + 2 * p[0], 1 + 2 * p[1], 1 + 2 * p[2], 2 * p[3], 2 * p[4], 2 * p[5]};
+      const double I1 = m[0] + m[1] + m[2];
+      const double I2 = m[0] * m[1] + m[1] * m[2] + m[0] * m[2] - m[3] * m[3] - m[4] * m[4] - m[5] * m[5];
+      const double I3 = m[0] * (m[1] * m[2] - m[3] * m[3]) - m[5] * (m[5] * m[2] - m[3] * m[4]) +
+                        m[4] * (m[5] * m[3] - m[1] * m[4]);
+      double t = 0;
+      for (int it = 0; it < 4; ++it)
+        {
+          const double f = ((t + I1) * t + I2) * t + I3 - 1, df = (3 * t + 2 * I1) * t + I2;
+          t -= f / df;
+        }
+      for (int c = 0; c < 3; ++c)
+        p[c] += 0.5 * t;
+    }
   } // namespace
 
   SpherePlasticity::SpherePlasticity(const CubicLattice &lattice, const Material &m)
@@ -260,6 +283,7 @@ namespace dsem
         double alpha = 0;
         if (law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma) == 0)
           continue;
+        make_isochoric(p_new);
         for (int c = 0; c < 6; ++c)
           trial.plastic_strain[6 * s + c] = p_new[c];
         trial.equivalent_plastic_strain[s] = alpha;

@@ -197,6 +197,30 @@ TEST(J2Plasticity, HomogeneousUniaxialPathMatchesAnalyticCurves)
     }
 }
 
+TEST(J2Plasticity, LargeCompressionKeepsTheVolumeWithoutSpuriousHardening)
+{
+  // Perfect plasticity, 12% uniaxial compression in 24 static steps. The plastic strain is a
+  // Green-Lagrange strain and the yield is on the 2nd Piola-Kirchhoff stress, so the true stress
+  // may drift from sigma_y as lambda^2 S / J does (10% low at 12%), but the volume must stay
+  // (plastic flow keeps it exactly, not only to first order) and the springs must not harden:
+  // with rest lengths l0 + X . e_p X / l0 and trace-free flow the same path had J = 0.986 and
+  // a true stress of ~1.9 sigma_y at 12%.
+  const double sy = 250e6;
+  const std::vector<UniaxialPoint> path =
+    uniaxial_path(PlasticityModel::j2, 0.0, [](double t) { return -0.12 * t; }, 24, 1.0);
+  for (std::size_t k = 5; k < path.size(); k += 6)
+    {
+      const UniaxialPoint &p = path[k];
+      const double lambda = 1 + p.strain, lateral = 1 + p.lateral, J = lambda * lateral * lateral;
+      const double true_stress = -p.stress / (lateral * lateral);
+      std::printf("j2 compression %.3f: J = %.5f, true stress %.4f sigma_y (lambda^2 sigma_y / J = %.4f)\n", -p.strain,
+                  J, true_stress / sy, lambda * lambda / J);
+      EXPECT_NEAR(J, 1.0, 2e-3) << -p.strain;
+      EXPECT_GT(true_stress, 0.8 * sy) << -p.strain;
+      EXPECT_LT(true_stress, 1.02 * sy) << -p.strain;
+    }
+}
+
 TEST(SpringPlasticity, InitialSlopeAndYieldPointFollowTheCalibration)
 {
   const double E = 200e9, sy = 250e6, ey = sy / E;
