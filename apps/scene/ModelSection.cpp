@@ -57,7 +57,8 @@ namespace dsemfem
                    "Empty boxes cut out of the body, e.g. the bore of a square tube. DSEM only (modules = dsem,\n"
                    "one MPI rank): the lattice sites strictly inside a void hold no sphere (no bonds, no mass, in\n"
                    "no region, never in contact, not written to the fields), so a sphere next to a void is a\n"
-                   "surface sphere. Each void must lie inside the body and leave spheres outside it.\n"
+                   "surface sphere. Each void must overlap the body (it may reach beyond it), hold at least\n"
+                   "one lattice site, and leave spheres outside the voids.\n"
                    "Example (a 40 x 40 mm tube with 2 mm walls along x): box(-1, 0.002, 0.002, 1, 0.038, 0.038)");
     s.leave_subsection();
 
