@@ -256,7 +256,8 @@ namespace dsem
     summary["max_contact_overlap"] = integrator.max_contact_overlap();
     // The steps this process ran (a restart runs from the checkpoint's step on).
     const double steps_run = double(n_steps - (first_step - 1));
-    // Spheres, not lattice sites: a void's empty sites cost little (the kernel skips their rows).
+    // Spheres, not lattice sites (a void's empty sites are skipped by the force kernel, but the
+    // integrator's passes still stream them).
     const double n_spheres = double(s.n_spheres() - s.lattice().n_empty_sites());
     summary["sphere_steps_per_second"] = seconds > 0 ? steps_run * n_spheres / seconds : 0.0;
     nlohmann::json probes, reaction_json;
