@@ -38,6 +38,7 @@ namespace dsem
     void set_empty_sites(const std::vector<std::uint8_t> &empty_site);
     bool has_empty_sites() const { return n_empty_sites_ > 0; }
     std::size_t n_empty_sites() const { return n_empty_sites_; }
+    std::size_t n_occupied_sites() const { return n_spheres_ - n_empty_sites_; } // the real spheres
     bool is_empty_site(std::size_t s) const { return n_empty_sites_ > 0 && empty_site_[s] != 0; }
 
     // Creates every bond between two spheres that the predicate keeps (all by default) and then

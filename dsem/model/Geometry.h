@@ -17,18 +17,13 @@ namespace dsem
     std::vector<Crack> cracks; // pre-existing cracks: no bond crosses them
     std::vector<Region> voids; // boxes: lattice sites strictly inside one hold no sphere
 
-    // Does the point lie strictly inside a void (more than tol inside its every face)?
-    bool in_void(const std::array<double, 3> &x, double tol) const
+    // Does the point lie strictly inside the box (more than tol inside its every face)?
+    static bool strictly_inside(const Region &box, const std::array<double, 3> &x, double tol)
     {
-      for (const Region &v : voids)
-        {
-          bool inside = true;
-          for (int d = 0; d < 3 && inside; ++d)
-            inside = x[d] > v.lower[d] + tol && x[d] < v.upper[d] - tol;
-          if (inside)
-            return true;
-        }
-      return false;
+      for (int d = 0; d < 3; ++d)
+        if (!(x[d] > box.lower[d] + tol && x[d] < box.upper[d] - tol))
+          return false;
+      return true;
     }
 
     std::array<double, 3> upper() const

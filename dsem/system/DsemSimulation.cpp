@@ -91,7 +91,7 @@ namespace dsem
       if (!lattice.is_empty_site(i))
         ++classes[static_cast<int>(lattice.sphere_class(i))];
     const SpringConstants &k = s.stiffness().interior();
-    const std::size_t n_spheres = lattice.n_spheres() - lattice.n_empty_sites();
+    const std::size_t n_spheres = lattice.n_occupied_sites();
     nlohmann::json d;
     d["n_spheres"] = n_spheres;
     if (lattice.has_empty_sites())
@@ -258,7 +258,7 @@ namespace dsem
     const double steps_run = double(n_steps - (first_step - 1));
     // Spheres, not lattice sites (a void's empty sites are skipped by the force kernel, but the
     // integrator's passes still stream them).
-    const double n_spheres = double(s.n_spheres() - s.lattice().n_empty_sites());
+    const double n_spheres = double(s.lattice().n_occupied_sites());
     summary["sphere_steps_per_second"] = seconds > 0 ? steps_run * n_spheres / seconds : 0.0;
     nlohmann::json probes, reaction_json;
     for (const auto &p : output.probes())

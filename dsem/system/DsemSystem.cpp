@@ -105,21 +105,20 @@ namespace dsem
     lattice_ = std::make_unique<CubicLattice>(grid.n, L, grid.first_centre, settings_.convention);
     if (!model_.geometry.voids.empty())
       {
-        // A site strictly inside a void (by more than round-off) holds no sphere.
+        // A site strictly inside a void (by more than round-off) holds no sphere. One pass over
+        // the sites, which also checks that every void holds one.
+        const std::vector<Region> &voids = model_.geometry.voids;
         const std::size_t n = lattice_->n_spheres();
         std::vector<std::uint8_t> empty(n, 0);
+        std::vector<bool> holds_a_site(voids.size(), false);
         for (std::size_t s = 0; s < n; ++s)
-          empty[s] = model_.geometry.in_void(lattice_->reference_position(s), 1e-6 * L) ? 1 : 0;
-        for (const Region &v : model_.geometry.voids)
-          {
-            const Geometry only{model_.geometry.origin, model_.geometry.size, {}, {v}};
-            bool removes = false;
-            for (std::size_t s = 0; s < n && !removes; ++s)
-              removes = only.in_void(lattice_->reference_position(s), 1e-6 * L);
-            if (!removes)
-              throw InputError("Geometry/voids", v.text,
-                               "a void that contains at least one lattice site (spacing " + text(L) + ")");
-          }
+          for (std::size_t v = 0; v < voids.size(); ++v)
+            if (Geometry::strictly_inside(voids[v], lattice_->reference_position(s), 1e-6 * L))
+              empty[s] = 1, holds_a_site[v] = true;
+        for (std::size_t v = 0; v < voids.size(); ++v)
+          if (!holds_a_site[v])
+            throw InputError("Geometry/voids", voids[v].text,
+                             "a void that contains at least one lattice site (spacing " + text(L) + ")");
         lattice_->set_empty_sites(empty);
         if (lattice_->n_empty_sites() == n)
           throw InputError("Geometry/voids", model_.geometry.voids.front().text, "voids that leave some of the body");
