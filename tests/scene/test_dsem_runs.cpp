@@ -235,13 +235,13 @@ TEST(DsemRuns, FieldTimesAddSnapshotsAtTheFirstStepReachingThemAndOutOfRangeOnes
 
 TEST(DsemRuns, TubeSceneHasSpheresOnlyInItsWallsAndCrushesStably)
 {
-  // The progressive-buckling tube at L = 2 mm (2 sites through each wall), a few hundred steps of
-  // the 10 m/s crush: only the wall spheres exist (count, mass = rho x the walls' volume, fields),
-  // and the run is stable with contact on.
+  // The progressive-buckling tube at L = 2 mm (2 sites through each wall), through its dent
+  // (0.2 ms) into the platen's start (0.25 ms on): only the wall spheres exist (count, mass = rho
+  // x the walls' volume, fields), the dent is plastic, and the run is stable with contact on.
   const fs::path out = fresh("tube");
   const auto r = run_dsemfem("run " + scene_path("tube_progressive_buckling.prm") + " --quiet --out " + out.string() +
-                             " --set 'DSEM/sphere radius = 1e-3' --set 'Analysis/end time = 5e-5'"
-                             " --set 'Output/field times = 2.5e-5' --set 'Output/field outputs = 1'"
+                             " --set 'DSEM/sphere radius = 1e-3' --set 'Analysis/end time = 3e-4'"
+                             " --set 'Output/field times = 2.5e-4' --set 'Output/field outputs = 1'"
                              " --set 'Output/history outputs = 20'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json s = read_json(out / "summary.json");
@@ -253,6 +253,9 @@ TEST(DsemRuns, TubeSceneHasSpheresOnlyInItsWallsAndCrushesStably)
   EXPECT_NEAR(s["dsem"]["total_mass"].get<double>(), 7850 * walls_volume, 1e-12 * 7850 * walls_volume);
   EXPECT_LT(s["energies"]["balance_error_max"].get<double>(), 1e-2);
   EXPECT_GT(std::abs(s["reactions"]["platen"][0].get<double>()), 0.0);
+  // The dent stays (plastic), pressed into the bore from the z+ wall.
+  EXPECT_LT(s["probes"]["dent"][2].get<double>(), -1e-4);
+  EXPECT_GT(s["energies"]["plastic_work"].get<double>(), 0.0);
   std::ifstream xdmf(out / "fields.xdmf");
   const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Dimensions=\"" + std::to_string(n_walls) + " 3\""), std::string::npos) << text.substr(0, 2000);
