@@ -114,7 +114,10 @@ namespace dsem
         for (std::size_t s = 0; s < n; ++s)
           for (std::size_t v = 0; v < voids.size(); ++v)
             if (Geometry::strictly_inside(voids[v], lattice_->reference_position(s), 1e-6 * L))
-              empty[s] = 1, holds_a_site[v] = true;
+              {
+                empty[s] = 1;
+                holds_a_site[v] = true;
+              }
         for (std::size_t v = 0; v < voids.size(); ++v)
           if (!holds_a_site[v])
             throw InputError("Geometry/voids", voids[v].text,
