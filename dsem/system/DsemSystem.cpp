@@ -112,12 +112,15 @@ namespace dsem
         std::vector<std::uint8_t> empty(n, 0);
         std::vector<bool> holds_a_site(voids.size(), false);
         for (std::size_t s = 0; s < n; ++s)
-          for (std::size_t v = 0; v < voids.size(); ++v)
-            if (Geometry::strictly_inside(voids[v], lattice_->reference_position(s), 1e-6 * L))
-              {
-                empty[s] = 1;
-                holds_a_site[v] = true;
-              }
+          {
+            const CubicLattice::Point x = lattice_->reference_position(s);
+            for (std::size_t v = 0; v < voids.size(); ++v)
+              if (Geometry::strictly_inside(voids[v], x, 1e-6 * L))
+                {
+                  empty[s] = 1;
+                  holds_a_site[v] = true;
+                }
+          }
         for (std::size_t v = 0; v < voids.size(); ++v)
           if (!holds_a_site[v])
             throw InputError("Geometry/voids", voids[v].text,
