@@ -243,6 +243,7 @@ namespace coupling
             tied_.push_back(s);
           }
       }
+    dsem_->exclude_from_free_faces(tied_);
   }
 
   void HybridProblem::build_ties()

@@ -37,6 +37,14 @@ namespace dsemfem
                         "revision); calibrated: cell rule plus in-plane spring factors per layer of a plate so\n"
                         "that its membrane and bending stiffness equal the continuum plate's (objective model,\n"
                         "centres convention, at least 3 layers).");
+    s.declare_bool("free face plane stress", false,
+                   "j2: a sphere on a free face (its neighbourhood one-sided along a lattice axis whose\n"
+                   "displacement is not constrained: a body face, a void or a crack) returns with zero\n"
+                   "normal stress on that face, its normal strain solved for instead of taken from the\n"
+                   "one-sided fit. This removes a spurious hardening in plastic bending that grows with\n"
+                   "the plastic strain, and the error then falls with more layers; but 3 layers then carry\n"
+                   "only 0.8-0.9 of the plastic moment (docs/dsem.md, 'Free faces'). false: the fitted\n"
+                   "strain everywhere.");
 
     s.enter_subsection("Dynamics");
     s.declare_selection("damping", "none", "none|rayleigh|cundall|adaptive",
@@ -111,6 +119,7 @@ namespace dsemfem
                       : rule == "seed"       ? dsem::BoundaryRule::seed
                       : rule == "calibrated" ? dsem::BoundaryRule::calibrated
                                              : dsem::BoundaryRule::cell;
+    d.free_face_plane_stress = prm.get_bool(p, "free face plane stress");
 
     const std::vector<std::string> dyn{"DSEM", "Dynamics"};
     const std::string damping = prm.get(dyn, "damping");

@@ -23,6 +23,9 @@ namespace dsem
 
     Symmetric stress(const Symmetric &strain, const Symmetric &plastic) const;
     double yield_stress(double alpha) const { return yield_stress_ + hardening_ * alpha; }
+    double lambda() const { return lambda_; }
+    double mu() const { return mu_; }
+    double hardening_modulus() const { return hardening_; }
     static double von_mises(const Symmetric &stress);
     static double trace(const Symmetric &a) { return a[0] + a[1] + a[2]; }
     // a : b of symmetric tensors.

@@ -91,6 +91,101 @@ namespace dsem
       return w;
     }
 
+    // Bit c set when no bond of the pattern `mask` has a positive c component, or none a negative
+    // one: the neighbourhood is one-sided along axis c.
+    std::uint8_t one_sided_axes(std::uint32_t mask)
+    {
+      bool positive[3] = {false, false, false}, negative[3] = {false, false, false};
+      for (int b = 0; b < n_slots; ++b)
+        if (mask & (1u << b))
+          {
+            const auto &e = CubicLattice::directions()[b % nd];
+            const int sign = b < nd ? 1 : -1;
+            for (int c = 0; c < 3; ++c)
+              {
+                positive[c] = positive[c] || sign * e[c] > 0;
+                negative[c] = negative[c] || sign * e[c] < 0;
+              }
+          }
+      std::uint8_t axes = 0;
+      for (int c = 0; c < 3; ++c)
+        if (mask != 0 && !(positive[c] && negative[c]))
+          axes |= static_cast<std::uint8_t>(1u << c);
+      return axes;
+    }
+
+    // The return with sigma_cc = 0 for the axes c in `axes`: their normal strains E_cc are the
+    // unknowns (the other components are the fitted ones). The elastic predictor solves the
+    // linear condition exactly; when the sphere flows, Newton on the consistent tangent of the
+    // radial return (Simo & Hughes 1998, box 3.2) converges in a few iterations.
+    double free_face_update(const J2ReturnMapping &law, J2ReturnMapping::Symmetric e, std::uint8_t axes,
+                            const J2ReturnMapping::Symmetric &p_old, double alpha_old, J2ReturnMapping::Symmetric &p_new,
+                            double &alpha_new)
+    {
+      const double lambda = law.lambda(), mu = law.mu(), H = law.hardening_modulus();
+      int free[3] = {0, 0, 0}, k = 0;
+      double known = 0; // trace of the elastic strain over the fitted normal components
+      for (int c = 0; c < 3; ++c)
+        if (axes & (1u << c))
+          free[k++] = c;
+        else
+          known += e[c] - p_old[c];
+      // Elastic: lambda (known + k x) + 2 mu x = 0 for the elastic normal strain x of every free axis.
+      const double x = -lambda * known / (k * lambda + 2 * mu);
+      for (int i = 0; i < k; ++i)
+        e[free[i]] = p_old[free[i]] + x;
+      J2ReturnMapping::Symmetric sigma;
+      double d_gamma = law.update(e, p_old, alpha_old, p_new, alpha_new, sigma);
+      if (d_gamma == 0)
+        return 0;
+      const double tolerance = 1e-12 * law.yield_stress(alpha_old);
+      for (int iteration = 0; iteration < 30; ++iteration)
+        {
+          double r[3], worst = 0;
+          for (int i = 0; i < k; ++i)
+            r[i] = sigma[free[i]], worst = std::max(worst, std::abs(r[i]));
+          if (worst <= tolerance)
+            break;
+          // Consistent tangent d sigma_ii / d e_jj: kappa + 2 mu theta (delta_ij - 1/3) - 2 mu
+          // theta_bar n_ii n_jj, n the unit deviatoric trial direction.
+          const J2ReturnMapping::Symmetric trial = law.stress(e, p_old);
+          const double p = J2ReturnMapping::trace(trial) / 3;
+          J2ReturnMapping::Symmetric s = trial;
+          for (int c = 0; c < 3; ++c)
+            s[c] -= p;
+          const double norm = std::sqrt(J2ReturnMapping::contract(s, s));
+          const double q = std::sqrt(1.5) * norm;
+          const double theta = d_gamma > 0 ? 1 - 3 * mu * d_gamma / q : 1.0;
+          const double theta_bar = d_gamma > 0 ? 1 / (1 + H / (3 * mu)) - (1 - theta) : 0.0;
+          const double kappa = lambda + 2 * mu / 3;
+          auto newton_step = [&](double th, double th_bar) {
+            // Rows and columns beyond k are a multiple of the identity with a zero right-hand side.
+            const double scale = kappa + 2 * mu;
+            Eigen::Matrix3d J = scale * Eigen::Matrix3d::Identity();
+            Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+            for (int i = 0; i < k && i < 3; ++i)
+              {
+                rhs[i] = -r[i];
+                for (int j = 0; j < k && j < 3; ++j)
+                  J(i, j) = kappa + 2 * mu * th * ((i == j ? 1.0 : 0.0) - 1.0 / 3) -
+                            2 * mu * th_bar * (s[free[i]] / norm) * (s[free[j]] / norm);
+              }
+            const double det = J.determinant();
+            return std::abs(det) > 1e-10 * scale * scale * scale ? Eigen::Vector3d(J.partialPivLu().solve(rhs))
+                                                                  : Eigen::Vector3d::Constant(NAN);
+          };
+          // A corner sphere (three free axes) of a perfectly plastic body whose deviator lies in
+          // the normal components has a singular tangent there: the elastic one still converges.
+          Eigen::Vector3d step = newton_step(theta, theta_bar);
+          if (!step.allFinite())
+            step = newton_step(1.0, 0.0);
+          for (int i = 0; i < k; ++i)
+            e[free[i]] += step[i];
+          d_gamma = law.update(e, p_old, alpha_old, p_new, alpha_new, sigma);
+        }
+      return d_gamma;
+    }
+
     // Adds t/2 I to a plastic Green-Lagrange strain p so that det(I + 2 p) = 1: a plastic
     // deformation that keeps the volume at any size. The radial return's flow is trace-free,
     // which keeps the volume only to first order (det(I + 2 p) = 1 - 3a^2 + ... for a uniaxial
@@ -133,6 +228,7 @@ namespace dsem
     const double L = lattice_.spacing();
     pattern_.assign(n, 0);
     weights_.clear();
+    one_sided_.clear();
     std::map<std::uint32_t, std::uint16_t> known;
     for (std::size_t s = 0; s < n; ++s)
       {
@@ -154,6 +250,7 @@ namespace dsem
               throw std::runtime_error("too many distinct sphere neighbourhoods");
             it = known.emplace(mask, static_cast<std::uint16_t>(weights_.size())).first;
             weights_.push_back(fit_weights(mask, L));
+            one_sided_.push_back(one_sided_axes(mask));
           }
         pattern_[s] = it->second;
       }
@@ -168,6 +265,34 @@ namespace dsem
             all = lattice_.is_empty_site(r * nx + i);
           empty_row_[r] = all ? 1 : 0;
         }
+    update_free_axes();
+  }
+
+  void SpherePlasticity::set_free_faces(const std::vector<std::uint8_t> &constrained_flags, bool enabled)
+  {
+    if (enabled && constrained_flags.size() != 3 * lattice_.n_spheres())
+      throw std::invalid_argument("SpherePlasticity::set_free_faces: one flag per dof expected");
+    constrained_ = enabled ? constrained_flags : std::vector<std::uint8_t>{};
+    update_free_axes();
+  }
+
+  void SpherePlasticity::update_free_axes()
+  {
+    free_axes_.clear();
+    if (constrained_.empty())
+      return;
+    const std::size_t n = lattice_.n_spheres();
+    free_axes_.assign(n, 0);
+    for (std::size_t s = 0; s < n; ++s)
+      {
+        if (lattice_.is_empty_site(s))
+          continue;
+        std::uint8_t axes = one_sided_[pattern_[s]];
+        for (int c = 0; c < 3; ++c)
+          if (constrained_[3 * s + c])
+            axes &= static_cast<std::uint8_t>(~(1u << c));
+        free_axes_[s] = axes;
+      }
   }
 
   void SpherePlasticity::strains(const VectorField &u, std::vector<double> &strain) const
@@ -281,7 +406,11 @@ namespace dsem
         for (int c = 0; c < 6; ++c)
           e[c] = strain[6 * s + c], p_old[c] = committed.plastic_strain[6 * s + c];
         double alpha = 0;
-        if (law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma) == 0)
+        const std::uint8_t axes = free_axes_.empty() ? 0 : free_axes_[s];
+        const double d_gamma =
+          axes ? free_face_update(law_, e, axes, p_old, committed.equivalent_plastic_strain[s], p_new, alpha)
+               : law_.update(e, p_old, committed.equivalent_plastic_strain[s], p_new, alpha, sigma);
+        if (d_gamma == 0)
           continue;
         make_isochoric(p_new);
         for (int c = 0; c < 6; ++c)

@@ -38,8 +38,18 @@ namespace dsem
   public:
     SpherePlasticity(const CubicLattice &lattice, const Material &material);
 
-    // Recomputes the neighbourhood matrices after bonds were removed.
+    // Recomputes the neighbourhood matrices (and the free faces) after bonds were removed.
     void rebuild();
+
+    // Spheres on a free face: one flag per dof (3 s + c, 1 when constrained; DsemSystem's
+    // constrained_flags()). A sphere whose neighbourhood is one-sided along axis c (a face of the
+    // body, a void or a crack) and whose dof c is not constrained gets sigma_cc = 0 in its
+    // return: its normal strain E_cc is solved for, not taken from the one-sided fit, which sees
+    // only the mean over the half cell below the face (under plastic bending it missed half of
+    // the surface fibre's thinning, and the stress left behind was hydrostatic, which J2 does not
+    // bound: a j2 cantilever carried 1.44 x the FEM's plastic collapse load and kept hardening).
+    // Empty (the default) or enabled = false: every sphere takes the fitted strain.
+    void set_free_faces(const std::vector<std::uint8_t> &constrained_flags, bool enabled);
 
     // Green-Lagrange strain of every sphere (6 per sphere). A removed bond drops out through its
     // zero weight, so rebuild() must follow every removal (DsemSystem::break_bonds does).
@@ -58,12 +68,17 @@ namespace dsem
     void initialize(LatticeState &state) const;
 
   private:
+    void update_free_axes();
+
     const CubicLattice &lattice_;
     J2ReturnMapping law_;
     static constexpr int n_bond_slots = 2 * CubicLattice::n_directions; // forward d, backward d
 
     std::vector<std::uint16_t> pattern_; // per sphere: index into weights_
     std::vector<std::uint8_t> empty_row_; // per lattice row: 1 when all its sites are empty (a void)
+    std::vector<std::uint8_t> one_sided_; // per neighbourhood pattern: bit c when one-sided along axis c
+    std::vector<std::uint8_t> constrained_; // per dof, as given to set_free_faces (empty: none given)
+    std::vector<std::uint8_t> free_axes_; // per sphere: bit c when sigma_cc = 0 is imposed (empty: none)
     // Per neighbourhood pattern: G[a][c] = sum over bond slots b of (u_j - u_i)_a weights[c][b].
     std::vector<std::array<std::array<double, n_bond_slots>, 3>> weights_;
     // strains(): the gradients as nine arrays of n (kept between calls: no allocation per step;

@@ -32,6 +32,10 @@ namespace dsem
     StiffnessModel stiffness_model = StiffnessModel::objective;
     double closure_eta = 1.0;
     BoundaryRule boundary_rule = BoundaryRule::cell;
+    // j2: spheres on free faces return with zero normal stress there (SpherePlasticity::set_free_faces).
+    // Off by default: it removes a spurious bending hardening, but three layers then carry too
+    // little plastic moment (docs/dsem.md, "Free faces").
+    bool free_face_plane_stress = false;
 
     Damping damping = Damping::none;
     double rayleigh_alpha = 0.0, rayleigh_beta = 0.0;

@@ -56,7 +56,7 @@ namespace dsem
     f.precision(17);
     f << "lattice " << n[0] << "x" << n[1] << "x" << n[2] << " L " << s.lattice().spacing() << " convention "
       << name_of(d.convention) << " model " << name_of(d.stiffness_model) << " rule " << name_of(d.boundary_rule)
-      << " eta " << d.closure_eta << "; E " << m.material.young_modulus << " nu " << m.material.poisson_ratio << " rho "
+      << " eta " << d.closure_eta << " free faces " << d.free_face_plane_stress << "; E " << m.material.young_modulus << " nu " << m.material.poisson_ratio << " rho "
       << m.material.density << " plasticity " << int(m.material.plasticity) << " sigma_y " << m.material.yield_stress
       << " H " << m.material.hardening_modulus << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
       << " beta " << d.rayleigh_beta << " cundall " << d.cundall_alpha << "; fracture " << d.critical_stretch << " "

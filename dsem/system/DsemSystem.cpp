@@ -55,6 +55,8 @@ namespace dsem
                                                   settings_.contact_skin * lattice_->spacing());
     build_masses();
     build_constraints();
+    if (plasticity_)
+      plasticity_->set_free_faces(constrained_, settings_.free_face_plane_stress);
     build_loads();
   }
 
@@ -542,6 +544,17 @@ namespace dsem
       if (lattice_->is_empty_site(s))
         for (int d = 0; d < 3; ++d)
           constrained_[3 * s + d] = 1;
+  }
+
+  void DsemSystem::exclude_from_free_faces(const std::vector<std::size_t> &spheres)
+  {
+    if (!plasticity_)
+      return;
+    std::vector<std::uint8_t> flags = constrained_;
+    for (std::size_t s : spheres)
+      for (int d = 0; d < 3; ++d)
+        flags[3 * s + d] = 1;
+    plasticity_->set_free_faces(flags, settings_.free_face_plane_stress);
   }
 
   bool DsemSystem::has_velocity_constraints() const

@@ -104,6 +104,9 @@ namespace dsem
     // Fracture: removes the bonds irreversibly and updates stiffness codes and neighbourhoods.
     // Returns the number actually removed.
     std::size_t break_bonds(const std::vector<std::pair<std::size_t, int>> &bonds);
+    // j2: these spheres keep the fitted normal strain on their one-sided faces (DSEM/free face
+    // plane stress): the hybrid's tied spheres, whose lattice faces in the band are interfaces.
+    void exclude_from_free_faces(const std::vector<std::size_t> &spheres);
     std::size_t n_broken_bonds() const;
     // The presence byte of every bond (9 per sphere), and restoring it (checkpoints): bonds absent
     // from `states` are removed; none is recreated.

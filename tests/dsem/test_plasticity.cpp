@@ -93,7 +93,8 @@ namespace
   };
 
   std::vector<UniaxialPoint> uniaxial_path(PlasticityModel plasticity, double H, std::function<double(double)> strain,
-                                           std::size_t n_steps, double end_time, double nu = 0.3)
+                                           std::size_t n_steps, double end_time, double nu = 0.3,
+                                           bool free_face_plane_stress = false)
   {
     const double L = 1e-3;
     Model m = dsem_test::box_model({{6, 4, 4}}, L, 200e9, nu);
@@ -117,6 +118,7 @@ namespace
     pull.value[0].function = [=](double t) { return strain(t) * Lx; };
     m.constraints.push_back(pull);
     DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+    settings.free_face_plane_stress = free_face_plane_stress;
     settings.max_newton_iterations = 400;
     settings.static_tolerance = 1e-10;
     DsemSystem system(m, settings);
@@ -205,19 +207,28 @@ TEST(J2Plasticity, LargeCompressionKeepsTheVolumeWithoutSpuriousHardening)
   // (plastic flow keeps it exactly, not only to first order) and the springs must not harden:
   // with rest lengths l0 + X . e_p X / l0 and trace-free flow the same path had J = 0.986 and
   // a true stress of ~1.9 sigma_y at 12%.
+  // With zero normal stress at the free faces (DSEM/free face plane stress) the face spheres follow the
+  // continuum's S_nn = 0 while the lattice's own large-strain stress differs from the
+  // continuum's, and the y+ face moves out by more: J (from that face) = 1.0004 at 6%, 1.0030 at
+  // 9%, 1.0081 at 12%. The fitted normal strain keeps J within 1e-3 (docs/dsem.md).
   const double sy = 250e6;
-  const std::vector<UniaxialPoint> path =
-    uniaxial_path(PlasticityModel::j2, 0.0, [](double t) { return -0.12 * t; }, 24, 1.0);
-  for (std::size_t k = 5; k < path.size(); k += 6)
+  for (const bool plane_stress : {false, true})
     {
-      const UniaxialPoint &p = path[k];
-      const double lambda = 1 + p.strain, lateral = 1 + p.lateral, J = lambda * lateral * lateral;
-      const double true_stress = -p.stress / (lateral * lateral);
-      std::printf("j2 compression %.3f: J = %.5f, true stress %.4f sigma_y (lambda^2 sigma_y / J = %.4f)\n", -p.strain,
-                  J, true_stress / sy, lambda * lambda / J);
-      EXPECT_NEAR(J, 1.0, 2e-3) << -p.strain;
-      EXPECT_GT(true_stress, 0.8 * sy) << -p.strain;
-      EXPECT_LT(true_stress, 1.02 * sy) << -p.strain;
+      const std::vector<UniaxialPoint> path =
+        uniaxial_path(PlasticityModel::j2, 0.0, [](double t) { return -0.12 * t; }, 24, 1.0, 0.3, plane_stress);
+      for (std::size_t k = 5; k < path.size(); k += 6)
+        {
+          const UniaxialPoint &p = path[k];
+          const double lambda = 1 + p.strain, lateral = 1 + p.lateral, J = lambda * lateral * lateral;
+          const double true_stress = -p.stress / (lateral * lateral);
+          std::printf("j2 compression %.3f (%s): J = %.5f, true stress %.4f sigma_y (lambda^2 sigma_y / J = %.4f)\n",
+                      -p.strain, plane_stress ? "plane stress at faces" : "fitted", J, true_stress / sy,
+                      lambda * lambda / J);
+          const double volume_tolerance = plane_stress ? (-p.strain <= 0.061 ? 2e-3 : 1e-2) : 2e-3;
+          EXPECT_NEAR(J, 1.0, volume_tolerance) << -p.strain;
+          EXPECT_GT(true_stress, 0.8 * sy) << -p.strain;
+          EXPECT_LT(true_stress, 1.02 * sy) << -p.strain;
+        }
     }
 }
 
@@ -337,7 +348,11 @@ TEST(SpherePlasticity, UniformStrainReturnsLikeTheContinuumAtEverySphere)
   m.material.plasticity = PlasticityModel::j2;
   m.material.yield_stress = 1.5 * E * strain / 4; // well inside the plastic range of the state below
   m.material.hardening_modulus = 0.05 * E;
-  DsemSystem system(m, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L));
+  // The uniform strain is imposed, not an equilibrium of the free block (its faces carry normal
+  // stress), so the faces keep the fitted normal strain here (DSEM/free face plane stress off).
+  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+  settings.free_face_plane_stress = false;
+  DsemSystem system(m, settings);
   // Shear and stretch together: e = sym(G).
   const dsem_test::Matrix3 G{{{strain, 0.4 * strain, 0}, {0.4 * strain, -0.3 * strain, 0.2 * strain}, {0, 0.2 * strain, 0.5 * strain}}};
   const VectorField u = dsem_test::affine_displacement(system.lattice(), G);
@@ -350,7 +365,7 @@ TEST(SpherePlasticity, UniformStrainReturnsLikeTheContinuumAtEverySphere)
   Sym p_expected, sigma;
   double alpha_expected = 0;
   ASSERT_GT(law.update(e, Sym{}, 0.0, p_expected, alpha_expected, sigma), 0.0);
-  const double before = energy_at(m, dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L), u, committed);
+  const double before = energy_at(m, settings, u, committed);
   for (std::size_t s = 0; s < system.n_spheres(); ++s)
     {
       for (int c = 0; c < 6; ++c)

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 using dsemfem_test::read_json;
@@ -29,6 +31,30 @@ namespace
     return p;
   }
 
+
+  // Column `name` of a history.csv, one value per row.
+  std::vector<double> history_column(const fs::path &file, const std::string &name)
+  {
+    std::ifstream in(file);
+    std::string line, cell;
+    std::getline(in, line);
+    std::istringstream header(line);
+    int column = -1;
+    for (int i = 0; std::getline(header, cell, ','); ++i)
+      if (cell == name)
+        column = i;
+    std::vector<double> values;
+    if (column < 0)
+      return values;
+    while (std::getline(in, line))
+      {
+        std::istringstream row(line);
+        for (int i = 0; std::getline(row, cell, ','); ++i)
+          if (i == column)
+            values.push_back(std::stod(cell));
+      }
+    return values;
+  }
 
   std::size_t count_lines(const fs::path &p)
   {
@@ -80,6 +106,51 @@ TEST(DsemRuns, PlasticSceneConvergesAndFollowsTheAnalyticCurve)
   // Final point of the path: strain 5 e_y on the reloading branch at sigma_y (perfect plasticity).
   const double F = s["reactions"]["pull"][0];
   EXPECT_NEAR(F / 9e-4 / 250e6, 1.0, 0.01);
+}
+
+TEST(DsemRuns, J2CantileverCollapseLoadPlateausWithPlaneStressAtFreeFaces)
+{
+  // A perfectly plastic j2 cantilever (40 x 10 x 2 mm, 3 layers, calibrated, root clamped) whose
+  // tip is displaced 5 mm (7.5 x the first-yield deflection) in 20 load steps. The FEM (Q2, 40 x 10 x 2 cells, the
+  // same scene) levels off at 72.8 N (1.165 sigma_y b h^2 / (4 l): the wide section's plane
+  // strain). With the one-sided fit's normal strain at the free faces, the surface spheres'
+  // stress turned hydrostatic, which J2 does not bound, and the lattice kept hardening (79.7 N at
+  // 2.9 mm, 104.6 N at 5.9 mm); with zero normal stress there it stays below the FEM's plateau
+  // (docs/dsem.md).
+  const fs::path scene = fresh("j2_cantilever.prm");
+  {
+    std::ofstream f(scene);
+    f << "set modules = dsem\n"
+         "subsection Material\n  set Young modulus = 200e9\n  set Poisson ratio = 0.3\n"
+         "  set plasticity = j2\n  set yield stress = 250e6\nend\n"
+         "subsection Geometry\n  set size = 0.04, 0.01, 0.002\nend\n"
+         "subsection Boundary conditions\n  set constraints = x- : fixed; x+ : displacement z = -0.005*t\nend\n"
+         "subsection Analysis\n  set load steps = 20\nend\n"
+         "subsection Output\n  set reactions = tip : x+\nend\n"
+         "subsection DSEM\n  set layers = 3\n  set boundary rule = calibrated\nend\n";
+  }
+  auto tip_force = [&](bool plane_stress) {
+    const fs::path out = fresh(plane_stress ? "j2_cantilever" : "j2_cantilever_fitted");
+    const auto r = run_dsemfem("run " + scene.string() + " --quiet --out " + out.string() +
+                               " --set \"DSEM/free face plane stress = " + (plane_stress ? "true" : "false") + "\"");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::vector<double> F = history_column(out / "history.csv", "tip_fz");
+    for (double &f : F)
+      f = -f;
+    return F;
+  };
+  const double plateau_fem = 72.8;
+  const std::vector<double> F = tip_force(true);
+  ASSERT_EQ(F.size(), 21u); // t = 0 and 20 load steps
+  std::printf("j2 cantilever, tip force at 2.5 / 5 mm: %.2f / %.2f N (FEM plateau %.1f N)\n", F[10], F[20],
+              plateau_fem);
+  const std::vector<double> fitted = tip_force(false);
+  ASSERT_EQ(fitted.size(), 21u);
+  std::printf("  with the fitted normal strain at the faces: %.2f / %.2f N\n", fitted[10], fitted[20]);
+  EXPECT_LT(F[20], plateau_fem);
+  EXPECT_GT(F[20], 0.85 * plateau_fem);
+  EXPECT_GT(fitted[20], 1.2 * plateau_fem); // the defect the plane stress removes, still there when asked for
+  EXPECT_LT(F[20] / F[10], fitted[20] / fitted[10] - 0.05);
 }
 
 TEST(DsemRuns, EveryDynamicSceneRunsStablyWithTheAutomaticStep)
