@@ -207,10 +207,10 @@ TEST(J2Plasticity, LargeCompressionKeepsTheVolumeWithoutSpuriousHardening)
   // (plastic flow keeps it exactly, not only to first order) and the springs must not harden:
   // with rest lengths l0 + X . e_p X / l0 and trace-free flow the same path had J = 0.986 and
   // a true stress of ~1.9 sigma_y at 12%.
-  // With zero normal stress at the free faces (DSEM/free face plane stress) the face spheres follow the
-  // continuum's S_nn = 0 while the lattice's own large-strain stress differs from the
-  // continuum's, and the y+ face moves out by more: J (from that face) = 1.0004 at 6%, 1.0030 at
-  // 9%, 1.0081 at 12%. The fitted normal strain keeps J within 1e-3 (docs/dsem.md).
+  // With zero normal stress at the free faces (DSEM/free face plane stress) the face spheres
+  // follow the continuum's S_nn = 0 while the lattice's own large-strain stress differs from
+  // the continuum's, and the y+ face moves out by more: J (from that face) = 1.0004 at 6%,
+  // 1.0030 at 9%, 1.0081 at 12%. The fitted normal strain keeps J within 1e-3 (docs/dsem.md).
   const double sy = 250e6;
   for (const bool plane_stress : {false, true})
     {

@@ -111,9 +111,9 @@ TEST(DsemRuns, PlasticSceneConvergesAndFollowsTheAnalyticCurve)
 TEST(DsemRuns, J2CantileverCollapseLoadPlateausWithPlaneStressAtFreeFaces)
 {
   // A perfectly plastic j2 cantilever (40 x 10 x 2 mm, 3 layers, calibrated, root clamped) whose
-  // tip is displaced 5 mm (7.5 x the first-yield deflection) in 20 load steps. The FEM (Q2, 40 x 10 x 2 cells, the
-  // same scene) levels off at 72.8 N (1.165 sigma_y b h^2 / (4 l): the wide section's plane
-  // strain). With the one-sided fit's normal strain at the free faces, the surface spheres'
+  // tip is displaced 5 mm (7.5 x the first-yield deflection) in 20 load steps. The FEM (Q2,
+  // 40 x 10 x 2 cells, the same scene) levels off at 72.8 N (1.165 sigma_y b h^2 / (4 l): the
+  // wide section's plane strain). With the one-sided fit's normal strain at the free faces, the surface spheres'
   // stress turned hydrostatic, which J2 does not bound, and the lattice kept hardening (79.7 N at
   // 2.9 mm, 104.6 N at 5.9 mm); with zero normal stress there it stays below the FEM's plateau
   // (docs/dsem.md).
