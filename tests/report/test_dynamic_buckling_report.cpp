@@ -16,6 +16,7 @@
 
 namespace
 {
+  using dsemfem_test::csv_column;
   using dsemfem_test::read_json;
   using dsemfem_test::run_dsemfem;
   using dsemfem_test::temporary_path;
@@ -84,26 +85,6 @@ namespace
   const std::string coarse_strip = " -s 'DSEM/layers = 2' -s 'DSEM/boundary rule = cell' -s 'Output/field times = ' "
                                    "-s 'Output/field outputs = 2'";
 
-  std::vector<double> csv_column(const fs::path &file, const std::string &name)
-  {
-    std::ifstream in(file);
-    std::string line;
-    std::getline(in, line);
-    std::stringstream header(line);
-    std::size_t index = 0;
-    for (std::string cell; std::getline(header, cell, ',') && cell != name;)
-      ++index;
-    std::vector<double> values;
-    while (std::getline(in, line))
-      {
-        std::stringstream row(line);
-        std::string cell;
-        for (std::size_t k = 0; k <= index; ++k)
-          std::getline(row, cell, ',');
-        values.push_back(std::stod(cell));
-      }
-    return values;
-  }
 } // namespace
 
 // A run continued by `dsemfem run --restart` in a second folder, analysed with --existing, gives

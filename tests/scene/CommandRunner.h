@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace dsemfem_test
@@ -48,5 +50,27 @@ namespace dsemfem_test
   inline std::string scene_path(const std::string &name)
   {
     return std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/" + name;
+  }
+
+  // Column `name` of a CSV file with a header row (a run's history.csv), one value per row.
+  inline std::vector<double> csv_column(const std::filesystem::path &file, const std::string &name)
+  {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    std::stringstream header(line);
+    std::size_t index = 0;
+    for (std::string cell; std::getline(header, cell, ',') && cell != name;)
+      ++index;
+    std::vector<double> values;
+    while (std::getline(in, line))
+      {
+        std::stringstream row(line);
+        std::string cell;
+        for (std::size_t k = 0; k <= index; ++k)
+          std::getline(row, cell, ',');
+        values.push_back(std::stod(cell));
+      }
+    return values;
   }
 } // namespace dsemfem_test

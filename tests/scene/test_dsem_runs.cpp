@@ -32,30 +32,6 @@ namespace
   }
 
 
-  // Column `name` of a history.csv, one value per row.
-  std::vector<double> history_column(const fs::path &file, const std::string &name)
-  {
-    std::ifstream in(file);
-    std::string line, cell;
-    std::getline(in, line);
-    std::istringstream header(line);
-    int column = -1;
-    for (int i = 0; std::getline(header, cell, ','); ++i)
-      if (cell == name)
-        column = i;
-    std::vector<double> values;
-    if (column < 0)
-      return values;
-    while (std::getline(in, line))
-      {
-        std::istringstream row(line);
-        for (int i = 0; std::getline(row, cell, ','); ++i)
-          if (i == column)
-            values.push_back(std::stod(cell));
-      }
-    return values;
-  }
-
   std::size_t count_lines(const fs::path &p)
   {
     std::ifstream in(p);
@@ -134,7 +110,7 @@ TEST(DsemRuns, J2CantileverCollapseLoadPlateausWithPlaneStressAtFreeFaces)
     const auto r = run_dsemfem("run " + scene.string() + " --quiet --out " + out.string() +
                                " --set \"DSEM/free face plane stress = " + (plane_stress ? "true" : "false") + "\"");
     EXPECT_EQ(r.exit_code, 0) << r.output;
-    std::vector<double> F = history_column(out / "history.csv", "tip_fz");
+    std::vector<double> F = dsemfem_test::csv_column(out / "history.csv", "tip_fz");
     for (double &f : F)
       f = -f;
     return F;
