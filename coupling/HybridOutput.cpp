@@ -1,26 +1,15 @@
 #include "coupling/HybridOutput.h"
 
-#include "dsem/io/AtomicFile.h"
-
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
-#include <fstream>
-#include <iomanip>
-#include <sstream>
+#include <cstdio>
 
 namespace coupling
 {
   namespace
   {
     constexpr unsigned int dim = 3;
-
-    std::string number(unsigned int n)
-    {
-      std::ostringstream s;
-      s << std::setw(4) << std::setfill('0') << n;
-      return s.str();
-    }
   } // namespace
 
   HybridOutput::HybridOutput(const HybridProblem &problem, const std::filesystem::path &directory, const std::string &name)
@@ -92,68 +81,48 @@ namespace coupling
     data_out.add_data_vector(zone, "zone", dealii::DataOut<dim>::type_cell_data);
     data_out.add_data_vector(rank, "mpi_rank", dealii::DataOut<dim>::type_cell_data);
     data_out.build_patches(fem.mapping(), fem.fe().degree);
-    const std::string fem_file = data_out.write_vtu_with_pvtu_record(directory_.string() + "/", name_ + "_fem",
-                                                                     n_outputs_, problem_.communicator(), 4);
-    const std::string dsem_file = name_ + "_dsem_" + number(n_outputs_) + ".vtu";
+    // The mesh (reference coordinates) once, the fields per output; as fem/FemPostProcessor.
+    dealii::DataOutBase::DataOutFilter filter(dealii::DataOutBase::DataOutFilterFlags(false, true));
+    data_out.write_filtered_data(filter);
+    const std::string mesh_file = name_ + "_fem_mesh.h5";
+    char number[16];
+    std::snprintf(number, sizeof number, "%06u", n_outputs_);
+    const std::string data_file = name_ + "_fem_" + number + ".h5";
+    data_out.write_hdf5_parallel(filter, n_outputs_ == 0, (directory_ / mesh_file).string(),
+                                 (directory_ / data_file).string(), problem_.communicator());
+    fem_entries_.push_back(data_out.create_xdmf_entry(filter, mesh_file, data_file, time, problem_.communicator()));
+    data_out.write_xdmf_file(fem_entries_, (directory_ / fem_file()).string(), problem_.communicator());
     if (problem_.is_root())
-      {
-        write_lattice(directory_ / dsem_file);
-        entries_.push_back({time, {{fem_file, dsem_file}}});
-        std::ostringstream pvd;
-        pvd << "<?xml version=\"1.0\"?>\n"
-            << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
-        pvd.precision(12);
-        for (const auto &e : entries_)
-          for (int part = 0; part < 2; ++part)
-            pvd << "    <DataSet timestep=\"" << e.first << "\" group=\"\" part=\"" << part << "\" name=\""
-                << (part == 0 ? "fem" : "dsem") << "\" file=\"" << e.second[part] << "\"/>\n";
-        pvd << "  </Collection>\n</VTKFile>\n";
-        dsem::AtomicFile::write(directory_ / collection_file(), pvd.str());
-      }
+      write_lattice(time);
     ++n_outputs_;
   }
 
-  void HybridOutput::write_lattice(const std::filesystem::path &file) const
+  void HybridOutput::write_lattice(double time)
   {
-    const dsem::DsemSystem &dsem = problem_.dsem();
-    const dsem::CubicLattice &lat = dsem.lattice();
-    const dsem::VectorField &u = problem_.dsem_displacement();
-    const std::size_t n = lat.n_spheres();
-    const double L = lat.spacing();
-    std::ostringstream s;
-    s.precision(17);
-    s << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-      << "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
+    if (!lattice_)
       {
-        const auto x = lat.reference_position(i);
-        s << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
+        // Created at the first output, so that a run without field outputs leaves no empty files.
+        const dsem::CubicLattice &lattice = problem_.dsem().lattice();
+        const std::size_t n = lattice.n_spheres();
+        reference_positions_.resize(3 * n);
+        std::vector<double> weight(n), radius(n, 0.5 * lattice.spacing());
+        std::vector<std::int32_t> tied(n);
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            const auto X = lattice.reference_position(s);
+            for (int c = 0; c < 3; ++c)
+              reference_positions_[3 * s + c] = X[c];
+            weight[s] = problem_.sphere_weights()[s];
+            tied[s] = problem_.tie_number(s) >= 0 ? 1 : 0;
+          }
+        lattice_ = std::make_unique<dsem::XdmfPointWriter>(directory_, name_ + "_dsem");
+        lattice_->add_static_field("dsem_weight", dsem::FieldKind::scalar, weight);
+        lattice_->add_static_field("tied", tied);
+        lattice_->add_static_field("radius", dsem::FieldKind::scalar, radius);
       }
-    s << "        </DataArray>\n      </Points>\n      <Cells>\n"
-      << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << i << '\n';
-    s << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << i + 1 << '\n';
-    s << "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << "1\n"; // VTK_VERTEX
-    s << "        </DataArray>\n      </Cells>\n      <PointData Vectors=\"displacement\" Scalars=\"dsem_weight\">\n"
-      << "        <DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << u.x[i] << ' ' << u.y[i] << ' ' << u.z[i] << '\n';
-    s << "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"dsem_weight\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << problem_.sphere_weights()[i] << '\n';
-    s << "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"tied\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << (problem_.tie_number(i) >= 0 ? 1 : 0) << '\n';
-    s << "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      s << 0.5 * L << '\n';
-    s << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-    dsem::AtomicFile::write(file, s.str());
+    const dsem::VectorField &u = problem_.dsem_displacement();
+    lattice_->begin_step(time, reference_positions_.data(), u.size());
+    lattice_->add_field("displacement", dsem::FieldKind::vector, u.interleaved().data());
+    lattice_->end_step();
   }
 } // namespace coupling

@@ -329,7 +329,8 @@ namespace dsemfem
     nlohmann::json line_names = nlohmann::json::array();
     for (const auto &line : fem_settings.sample_lines)
       line_names.push_back("line_" + line.name + ".csv");
-    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.fem_file() : ""},
+                          {"lattice_fields", model.output.write_fields ? output.lattice_file() : ""},
                           {"history", "history.csv"},
                           {"lines", line_names}};
   }
@@ -498,7 +499,8 @@ namespace dsemfem
                           {"initial_energy", E0},
                           {"final_energy", d.energies().total()},
                           {"external_work", d.energies().external_work}};
-    summary["outputs"] = {{"fields", model.output.write_fields ? output.collection_file() : ""},
+    summary["outputs"] = {{"fields", model.output.write_fields ? output.fem_file() : ""},
+                          {"lattice_fields", model.output.write_fields ? output.lattice_file() : ""},
                           {"history", "history.csv"}};
   }
 } // namespace dsemfem

@@ -2,8 +2,8 @@
 // deal.II finite elements, joined by the bridging overlap of subsection Coupling (coupling/).
 // Static analyses: one monolithic coupled solve per load step. Dynamic analyses: the explicit
 // bridging-domain scheme with Coupling/subcycles lattice steps per FE step (pressures, body force,
-// initial velocities, fixed supports; no region forces or moving supports in this version). Writes history.csv, the ParaView
-// collection hybrid.pvd (both sides, weights as fields), checkpoint.h5 at every field output
+// initial velocities, fixed supports; no region forces or moving supports in this version). Writes history.csv, the fields
+// of both sides as XDMF + HDF5 (hybrid_fem.xdmf, hybrid_dsem.xdmf; weights as fields), checkpoint.h5 at every field output
 // (coupling/HybridCheckpoint) and the summary.
 #pragma once
 

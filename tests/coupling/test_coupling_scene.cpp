@@ -1,6 +1,6 @@
 // Hybrid scenes through the dsemfem program: bad coupling input exits with code 2 naming the
 // parameter and writes no run folder; data/scenes/hybrid_clamped_plate.prm runs and fills one run
-// folder with both sides (hybrid.pvd: FE part and lattice part, weights as fields) and
+// folder with both sides (hybrid_fem.xdmf and hybrid_dsem.xdmf, weights as fields) and
 // summary.json, written last.
 #include "tests/scene/CommandRunner.h"
 
@@ -76,14 +76,21 @@ TEST(CouplingScene, HybridPlateSceneFillsOneRunFolder)
   EXPECT_TRUE(summary["completed"].get<bool>());
   // Load balance: the supports carry the whole pressure q a^2.
   EXPECT_NEAR(summary["results"]["reaction_forces"]["total"][2].get<double>(), 1e6 * 0.12 * 0.12, 1e-6 * 14400);
-  const std::string pvd = read(out / "hybrid.pvd");
-  for (const char *part : {"hybrid_fem_0002.pvtu", "hybrid_dsem_0002.vtu"})
+  // Fields as XDMF + HDF5: the FE side's index lists its three outputs' data files, the
+  // lattice's its three steps and the weights; the files it names exist.
+  EXPECT_EQ(summary["outputs"]["fields"], "hybrid_fem.xdmf");
+  EXPECT_EQ(summary["outputs"]["lattice_fields"], "hybrid_dsem.xdmf");
+  const std::string fem_index = read(out / "hybrid_fem.xdmf");
+  for (const char *part : {"hybrid_fem_mesh.h5", "hybrid_fem_000002.h5"})
     {
-      EXPECT_NE(pvd.find(part), std::string::npos) << part;
+      EXPECT_NE(fem_index.find(part), std::string::npos) << part;
       EXPECT_TRUE(fs::exists(out / part)) << part;
     }
-  EXPECT_NE(read(out / "hybrid_fem_0002.pvtu").find("fem_weight"), std::string::npos);
-  EXPECT_NE(read(out / "hybrid_dsem_0002.vtu").find("dsem_weight"), std::string::npos);
+  EXPECT_NE(fem_index.find("fem_weight"), std::string::npos);
+  const std::string lattice_index = read(out / "hybrid_dsem.xdmf");
+  EXPECT_NE(lattice_index.find("hybrid_dsem.h5:/step_000002/displacement"), std::string::npos);
+  EXPECT_NE(lattice_index.find("dsem_weight"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "hybrid_dsem.h5"));
   EXPECT_TRUE(fs::exists(out / "line_I.csv"));
   // summary.json is written last.
   const auto summary_time = fs::last_write_time(out / "summary.json");
@@ -105,7 +112,8 @@ TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
   EXPECT_LT(d["max_relative_energy_error"].get<double>(), 0.01);
   // Ties hold to round-off of the displacement (the block moves ~1e-5 m and more here).
   EXPECT_LT(d["max_tie_violation_m"].get<double>(), 1e-18);
-  EXPECT_TRUE(fs::exists(out / "hybrid.pvd"));
+  EXPECT_TRUE(fs::exists(out / "hybrid_fem.xdmf"));
+  EXPECT_TRUE(fs::exists(out / "hybrid_dsem.xdmf"));
   EXPECT_NE(read(out / "history.csv").find("tie_violation"), std::string::npos);
 
   // Too many subcycles for the FE's stable step, a fixed step, and region forces are refused.
