@@ -144,6 +144,8 @@ namespace dsem
         // balance closes).
         std::swap(committed_, trial_);
         energies_.dissipated += r.plastic_work;
+        n_flowing_returns_ += r.n_flowing_returns;
+        n_refused_returns_ += r.n_refused_returns;
       }
     energies_.strain = r.strain_energy;
     contact_ = r.contact;

@@ -54,6 +54,10 @@ namespace dsem
     const PenaltyContact::Statistics &contact() const { return contact_; }
     // Largest overlap of unbonded spheres seen so far [m].
     double max_contact_overlap() const { return max_overlap_; }
+    // j2, summed over the steps this integrator ran (not carried by checkpoints): sphere returns
+    // that flowed, and those the energy check refused (DsemSystem::ForceResult).
+    std::size_t n_flowing_returns() const { return n_flowing_returns_; }
+    std::size_t n_refused_returns() const { return n_refused_returns_; }
 
     // Everything the integrator carries from step to step (for checkpoints): restoring it into an
     // integrator of the same system reproduces the run bitwise.
@@ -115,5 +119,6 @@ namespace dsem
     std::size_t n_broken_ = 0;
     PenaltyContact::Statistics contact_;
     double max_overlap_ = 0;
+    std::size_t n_flowing_returns_ = 0, n_refused_returns_ = 0;
   };
 } // namespace dsem

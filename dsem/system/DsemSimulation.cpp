@@ -254,6 +254,15 @@ namespace dsem
                            {"balance_error_max", max_balance_error}};
     summary["broken_bonds"] = s.n_broken_bonds();
     summary["max_contact_overlap"] = integrator.max_contact_overlap();
+    if (model.material.plasticity == PlasticityModel::j2)
+      {
+        // How often the energy check held a sphere elastic against its continuum return: a
+        // large share means the lattice and the sphere's continuum stress disagree (docs/dsem.md).
+        const double flowing = double(integrator.n_flowing_returns());
+        summary["j2_returns"] = {{"flowing", integrator.n_flowing_returns()},
+                                 {"refused", integrator.n_refused_returns()},
+                                 {"refused_fraction", flowing > 0 ? double(integrator.n_refused_returns()) / flowing : 0.0}};
+      }
     // The steps this process ran (a restart runs from the checkpoint's step on).
     const double steps_run = double(n_steps - (first_step - 1));
     // Spheres, not lattice sites (a void's empty sites are skipped by the force kernel, but the

@@ -329,7 +329,8 @@ namespace dsem
             // sphere's plastic strain, flow against it is refused, and the lattice at the
             // remaining return-mapped strains gives the forces; the plastic work is exactly the
             // energy released at this u.
-            if (plasticity_->return_map(u, committed, trial) == 0)
+            r.n_flowing_returns = plasticity_->return_map(u, committed, trial);
+            if (r.n_flowing_returns == 0)
               {
                 InternalForce::Context c = context(committed, trial, wanted);
                 r.strain_energy = force_->compute(u, f, c);
@@ -340,7 +341,9 @@ namespace dsem
                 InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
                 c.plastic_conjugate = conjugate.data();
                 const double before = force_->compute(u, f, c);
-                if (plasticity_->refuse_energy_raising_flow(conjugate, committed, trial) == 0)
+                const std::size_t n_kept = plasticity_->refuse_energy_raising_flow(conjugate, committed, trial);
+                r.n_refused_returns = r.n_flowing_returns - n_kept;
+                if (n_kept == 0)
                   r.strain_energy = before;
                 else
                   {

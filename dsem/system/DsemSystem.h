@@ -81,6 +81,9 @@ namespace dsem
       // return (backward Euler: static load steps, whose trial stress overshoots far); spring:
       // plastic_work.
       double plastic_work_at_final_stress = 0;
+      // j2: spheres whose return flowed in this evaluation, and those of them whose flow the
+      // energy check took back (they stay elastic for the step).
+      std::size_t n_flowing_returns = 0, n_refused_returns = 0;
       PenaltyContact::Statistics contact;
     };
     // with_final_stress_work: also compute plastic_work_at_final_stress (j2: one more

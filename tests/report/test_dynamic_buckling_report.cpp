@@ -56,6 +56,11 @@ TEST(DynamicBucklingReport, FirstPeakBetweenSquashAndBucklingLoadThenLowerPeaks)
   EXPECT_GT(run["max_deflection"].get<double>(), 2 * 0.002);
   EXPECT_LT(run["max_overlap_over_radius"].get<double>(), 0.05);
   EXPECT_LT(run["balance_error_max"].get<double>(), 1e-2);
+  // The energy check takes back few j2 returns (2.6% measured on 2026-12-22; with the free-face
+  // plane stress on this calibrated strip 27%, and the balance then fails, docs/dsem.md).
+  const nlohmann::json summary = read_json(out / "calibrated" / "summary.json");
+  EXPECT_GT(summary["j2_returns"]["flowing"].get<double>(), 1e6);
+  EXPECT_LT(summary["j2_returns"]["refused_fraction"].get<double>(), 0.05);
   // Two field times were asked for: the snapshots at 0.64 and 1.2 ms are in the field file.
   std::ifstream xdmf(out / "calibrated" / "fields.xdmf");
   const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
