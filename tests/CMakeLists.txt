@@ -9,6 +9,7 @@ add_executable(test_base
   base/test_run_folder.cpp
   base/test_xdmf_point_writer.cpp
   base/test_region.cpp
+  base/test_output_settings.cpp
 )
 target_link_libraries(test_base PRIVATE dsem_base GTest::gtest_main)
 gtest_discover_tests(test_base DISCOVERY_TIMEOUT 60)

@@ -30,12 +30,17 @@ namespace dsem
     // shape at a chosen instant is in fields.xdmf whatever the step count.
     std::vector<double> field_times;
 
-    // Whether a step from t_before to t_after reaches one of the field times.
+    // Whether a step from t_before to t_after reaches one of the field times: one in
+    // (t_before + tol, t_after + tol]. Times summed step by step drift from k dt by ~k eps, so a
+    // field time on an evenly spaced output step can fall a little after that step's time; the
+    // same tolerance at both ends counts it for that step and not again for the next (without
+    // it, the step after wrote a second snapshot). tol = 1e-9 t allows ~1e7 steps of drift.
     bool reaches_field_time(double t_before, double t_after) const
     {
-      const auto next = std::upper_bound(field_times.begin(), field_times.end(), t_before);
-      return next != field_times.end() && *next <= t_after + 1e-12 * std::abs(t_after);
+      const auto next = std::upper_bound(field_times.begin(), field_times.end(), t_before + field_time_tolerance(t_before));
+      return next != field_times.end() && *next <= t_after + field_time_tolerance(t_after);
     }
+    static double field_time_tolerance(double t) { return 1e-9 * std::abs(t); }
 
     // Whether step k of n is one of `outputs` evenly spaced output steps (the last always is).
     static bool is_output_step(std::size_t k, std::size_t n, std::size_t outputs)
