@@ -1,9 +1,9 @@
 #include "coupling/HybridOutput.h"
+#include "fem/XdmfFieldSeries.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
-#include <cstdio>
 
 namespace coupling
 {
@@ -15,6 +15,8 @@ namespace coupling
   HybridOutput::HybridOutput(const HybridProblem &problem, const std::filesystem::path &directory, const std::string &name)
     : problem_(problem), directory_(directory), name_(name)
   {}
+
+  HybridOutput::~HybridOutput() = default;
 
   void HybridOutput::write(double time)
   {
@@ -81,17 +83,9 @@ namespace coupling
     data_out.add_data_vector(zone, "zone", dealii::DataOut<dim>::type_cell_data);
     data_out.add_data_vector(rank, "mpi_rank", dealii::DataOut<dim>::type_cell_data);
     data_out.build_patches(fem.mapping(), fem.fe().degree);
-    // The mesh (reference coordinates) once, the fields per output; as fem/FemPostProcessor.
-    dealii::DataOutBase::DataOutFilter filter(dealii::DataOutBase::DataOutFilterFlags(false, true));
-    data_out.write_filtered_data(filter);
-    const std::string mesh_file = name_ + "_fem_mesh.h5";
-    char number[16];
-    std::snprintf(number, sizeof number, "%06u", n_outputs_);
-    const std::string data_file = name_ + "_fem_" + number + ".h5";
-    data_out.write_hdf5_parallel(filter, n_outputs_ == 0, (directory_ / mesh_file).string(),
-                                 (directory_ / data_file).string(), problem_.communicator());
-    fem_entries_.push_back(data_out.create_xdmf_entry(filter, mesh_file, data_file, time, problem_.communicator()));
-    data_out.write_xdmf_file(fem_entries_, (directory_ / fem_file()).string(), problem_.communicator());
+    if (!fem_fields_)
+      fem_fields_ = std::make_unique<fem::XdmfFieldSeries>(directory_, name_ + "_fem", problem_.communicator());
+    fem_fields_->write(data_out, time); // the mesh in reference coordinates, once
     if (problem_.is_root())
       write_lattice(time);
     ++n_outputs_;

@@ -13,12 +13,15 @@
 #include "coupling/HybridProblem.h"
 #include "dsem/io/XdmfPointWriter.h"
 
-#include <deal.II/base/data_out_base.h>
-
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
+
+namespace fem
+{
+  class XdmfFieldSeries;
+}
 
 namespace coupling
 {
@@ -26,6 +29,7 @@ namespace coupling
   {
   public:
     HybridOutput(const HybridProblem &problem, const std::filesystem::path &directory, const std::string &name = "hybrid");
+    ~HybridOutput();
     // Collective. Writes one output at time `time`.
     void write(double time);
     std::string fem_file() const { return name_ + "_fem.xdmf"; }
@@ -39,7 +43,7 @@ namespace coupling
     std::filesystem::path directory_;
     std::string name_;
     unsigned int n_outputs_ = 0;
-    std::vector<dealii::XDMFEntry> fem_entries_;
+    std::unique_ptr<fem::XdmfFieldSeries> fem_fields_; // created at the first output
     std::unique_ptr<dsem::XdmfPointWriter> lattice_; // the root rank's
     std::vector<double> reference_positions_;        // n x 3, the lattice's points
   };

@@ -1,4 +1,5 @@
 #include "fem/FemPostProcessor.h"
+#include "fem/XdmfFieldSeries.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
@@ -413,6 +414,8 @@ namespace fem
     return Utilities::MPI::max(m, problem_.mpi_communicator());
   }
 
+  unsigned int FemPostProcessor::n_field_outputs() const { return fields_ ? fields_->n_written() : 0; }
+
   void FemPostProcessor::write_fields(const std::filesystem::path &directory, const std::string &name, double time)
   {
     const MPI_Comm comm = problem_.mpi_communicator();
@@ -428,16 +431,8 @@ namespace fem
     data_out.add_data_vector(rank, "mpi_rank", DataOut<3>::type_cell_data);
     data_out.build_patches(problem_.mapping(), problem_.settings().degree);
 
-    DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(false, true));
-    data_out.write_filtered_data(filter);
-    const std::string mesh_file = name + "_mesh.h5";
-    char number[16];
-    std::snprintf(number, sizeof number, "%06u", n_written_);
-    const std::string data_file = name + "_" + number + ".h5";
-    data_out.write_hdf5_parallel(filter, n_written_ == 0, (directory / mesh_file).string(),
-                                 (directory / data_file).string(), comm);
-    xdmf_entries_.push_back(data_out.create_xdmf_entry(filter, mesh_file, data_file, time, comm));
-    data_out.write_xdmf_file(xdmf_entries_, (directory / (name + ".xdmf")).string(), comm);
-    ++n_written_;
+    if (!fields_)
+      fields_ = std::make_unique<XdmfFieldSeries>(directory, name, comm);
+    fields_->write(data_out, time);
   }
 } // namespace fem

@@ -27,6 +27,8 @@
 
 namespace fem
 {
+  class XdmfFieldSeries;
+
   class FemPostProcessor
   {
   public:
@@ -83,7 +85,7 @@ namespace fem
     // directory/name.xdmf indexing directory/name_mesh.h5 and one directory/name_NNNNNN.h5 per
     // call: displacement, stress components, von Mises, equivalent plastic strain, MPI rank.
     void write_fields(const std::filesystem::path &directory, const std::string &name, double time);
-    unsigned int n_field_outputs() const { return n_written_; }
+    unsigned int n_field_outputs() const;
 
     const dealii::DoFHandler<3> &stress_dof_handler() const { return dg_dof_handler_; }
     const VectorType &stress_field() const { return dg_ghosted_; }
@@ -102,7 +104,6 @@ namespace fem
     dealii::FullMatrix<double> projection_;
     std::vector<std::unique_ptr<dealii::Utilities::MPI::RemotePointEvaluation<3>>> caches_;
     std::vector<std::size_t> cache_sizes_;
-    std::vector<dealii::XDMFEntry> xdmf_entries_;
-    unsigned int n_written_ = 0;
+    std::unique_ptr<XdmfFieldSeries> fields_; // created at the first write_fields
   };
 } // namespace fem

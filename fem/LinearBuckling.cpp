@@ -1,4 +1,5 @@
 #include "fem/LinearBuckling.h"
+#include "fem/XdmfFieldSeries.h"
 
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
@@ -246,7 +247,7 @@ namespace fem
   void LinearBuckling::write_modes(const std::filesystem::path &directory, const std::string &name) const
   {
     const MPI_Comm comm = problem_.mpi_communicator();
-    std::vector<XDMFEntry> entries;
+    XdmfFieldSeries series(directory, name, comm, 1);
     VectorType ghosted(problem_.locally_owned_dofs(), problem_.locally_relevant_dofs(), comm);
     const std::vector<std::string> names(3, "mode_shape");
     const std::vector<DataComponentInterpretation::DataComponentInterpretation> kind(
@@ -258,16 +259,7 @@ namespace fem
         data_out.attach_dof_handler(problem_.dof_handler());
         data_out.add_data_vector(ghosted, names, DataOut<3>::type_dof_data, kind);
         data_out.build_patches(problem_.mapping(), problem_.settings().degree);
-        DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(false, true));
-        data_out.write_filtered_data(filter);
-        const std::string mesh_file = name + "_mesh.h5";
-        char number[16];
-        std::snprintf(number, sizeof number, "%06u", static_cast<unsigned int>(k + 1));
-        const std::string data_file = name + "_" + number + ".h5";
-        data_out.write_hdf5_parallel(filter, k == 0, (directory / mesh_file).string(), (directory / data_file).string(),
-                                     comm);
-        entries.push_back(data_out.create_xdmf_entry(filter, mesh_file, data_file, double(k + 1), comm));
-        data_out.write_xdmf_file(entries, (directory / (name + ".xdmf")).string(), comm);
+        series.write(data_out, double(k + 1)); // the mode number as its "time"
       }
   }
 } // namespace fem
