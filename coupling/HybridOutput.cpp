@@ -4,7 +4,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
-
 namespace coupling
 {
   namespace

@@ -84,6 +84,7 @@ namespace fem
 
     // directory/name.xdmf indexing directory/name_mesh.h5 and one directory/name_NNNNNN.h5 per
     // call: displacement, stress components, von Mises, equivalent plastic strain, MPI rank.
+    // One series per post-processor: directory and name are those of the first call.
     void write_fields(const std::filesystem::path &directory, const std::string &name, double time);
     unsigned int n_field_outputs() const;
 
