@@ -66,6 +66,9 @@ namespace dsem
     report.history.push_back(report.residual);
 
     Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky;
+    // A tangent that is not positive definite is diagnosed below (or the load step is cut back),
+    // so CHOLMOD's own warning on stderr would only be noise.
+    cholesky.cholmod().print = 0;
     // j2 has no exact lattice tangent: Newton-Krylov with the elastic tangent as preconditioner.
     const bool newton_krylov = system_.model().material.plasticity == PlasticityModel::j2;
     bool analysed = false;
