@@ -10,7 +10,7 @@ TEST(OutputSettings, EachFieldTimeIsReachedByExactlyOneStep)
 {
   OutputSettings out;
   out.field_times = {0.35, 0.7, 3e-3 * 1000};
-  // Steps of 0.1 summed (0.1 + 0.1 + ... is 0.30000000000000004, 0.7999999999999999, ...).
+  // Steps of 0.1 summed (0.30000000000000004 at step 3, 0.7 at 7, 0.7999999999999999 at 8).
   int reached = 0, reached_at_035 = -1, reached_at_07 = -1;
   double t = 0;
   for (int k = 1; k <= 40; ++k)
@@ -28,7 +28,7 @@ TEST(OutputSettings, EachFieldTimeIsReachedByExactlyOneStep)
     }
   EXPECT_EQ(reached, 3);
   EXPECT_EQ(reached_at_035, 4); // 0.35 lies inside the step to 0.4
-  EXPECT_EQ(reached_at_07, 7);  // 0.7 is the 7th step's end, 0.7000000000000001 summed
+  EXPECT_EQ(reached_at_07, 7);  // 0.7 is the 7th step's end, and is not reached again at the 8th
 }
 
 TEST(OutputSettings, AFieldTimeARoundingErrorAfterAStepEndCountsForThatStepOnly)
