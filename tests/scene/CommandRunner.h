@@ -52,7 +52,8 @@ namespace dsemfem_test
     return std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/" + name;
   }
 
-  // Column `name` of a CSV file with a header row (a run's history.csv), one value per row.
+  // Column `name` of a CSV file with a header row (a run's history.csv), one value per row;
+  // empty when the file has no such column (rather than another column's values).
   inline std::vector<double> csv_column(const std::filesystem::path &file, const std::string &name)
   {
     std::ifstream in(file);
@@ -60,9 +61,16 @@ namespace dsemfem_test
     std::getline(in, line);
     std::stringstream header(line);
     std::size_t index = 0;
-    for (std::string cell; std::getline(header, cell, ',') && cell != name;)
-      ++index;
+    bool found = false;
+    for (std::string cell; std::getline(header, cell, ','); ++index)
+      if (cell == name)
+        {
+          found = true;
+          break;
+        }
     std::vector<double> values;
+    if (!found)
+      return values;
     while (std::getline(in, line))
       {
         std::stringstream row(line);
