@@ -83,6 +83,11 @@ namespace dsemfem
                    "How much farther than 2r the contact neighbour list looks, in units of the lattice\n"
                    "spacing L; the list is rebuilt when a sphere has moved half of it. Changes the cost,\n"
                    "not the result (0 rebuilds it at every evaluation).");
+    s.declare_bool("skip second neighbours", true,
+                   "Unbonded spheres that share a neighbour bonded to both (e.g. 2L apart along an axis,\n"
+                   "the sphere between bonded to each) do not touch: they meet only when the material\n"
+                   "between them is compressed by half, which bonds, cells and plasticity carry already.\n"
+                   "Crack faces still touch. false: every unbonded pair touches (before 2026-12-22).");
     s.leave_subsection();
 
     s.enter_subsection("Static solver");
@@ -141,6 +146,7 @@ namespace dsemfem
     d.contact_stiffness_factor = prm.get_double(co, "stiffness factor");
     d.max_contacts = static_cast<unsigned int>(prm.get_integer(co, "max contacts per sphere"));
     d.contact_skin = prm.get_double(co, "neighbour skin");
+    d.contact_skips_second_neighbours = prm.get_bool(co, "skip second neighbours");
 
     const std::vector<std::string> st{"DSEM", "Static solver"};
     d.static_method = prm.get(st, "method") == "newton" ? dsem::StaticMethod::newton : dsem::StaticMethod::dynamic_relaxation;

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace dsem
 {
-  PenaltyContact::PenaltyContact(const CubicLattice &lattice, double stiffness, double skin)
-    : lattice_(lattice), stiffness_(stiffness), contact_distance_(lattice.spacing()), skin_(skin)
+  PenaltyContact::PenaltyContact(const CubicLattice &lattice, double stiffness, double skin,
+                                 bool skip_second_neighbours)
+    : lattice_(lattice), stiffness_(stiffness), contact_distance_(lattice.spacing()), skin_(skin),
+      skip_second_neighbours_(skip_second_neighbours)
   {}
 
   bool PenaltyContact::bonded(std::size_t a, std::size_t b) const
@@ -25,6 +28,37 @@ namespace dsem
         if (e[0] == -di && e[1] == -dj && e[2] == -dk)
           return lattice_.has_bond(b, d);
       }
+    return false;
+  }
+
+  bool PenaltyContact::share_bonded_neighbour(std::size_t a, std::size_t b) const
+  {
+    const auto ga = lattice_.grid_index(a), gb = lattice_.grid_index(b);
+    const int delta[3] = {gb[0] - ga[0], gb[1] - ga[1], gb[2] - ga[2]};
+    // A bond spans at most one site per axis, so a common neighbour needs |delta| <= 2 per axis.
+    for (const int c : delta)
+      if (c < -2 || c > 2)
+        return false;
+    for (int d = 0; d < CubicLattice::n_directions; ++d)
+      for (const int sign : {1, -1})
+        {
+          const auto &e = CubicLattice::directions()[d];
+          const int i = ga[0] + sign * e[0], j = ga[1] + sign * e[1], k = ga[2] + sign * e[2];
+          if (!lattice_.inside(i, j, k))
+            continue;
+          // The rest of the way, c to b, must itself be one bond: at most one site per axis.
+          bool one_bond = true;
+          for (int x = 0; x < 3; ++x)
+            one_bond = one_bond && std::abs(delta[x] - sign * e[x]) <= 1;
+          if (!one_bond)
+            continue;
+          const std::size_t c = lattice_.index(i, j, k);
+          if (c == b)
+            continue;
+          const bool a_to_c = sign > 0 ? lattice_.has_bond(a, d) : lattice_.has_bond(c, d);
+          if (a_to_c && bonded(c, b))
+            return true;
+        }
     return false;
   }
 
@@ -120,7 +154,8 @@ namespace dsem
                     if (t <= s || lat.is_empty_site(t))
                       continue;
                     const auto r = separation(s, t, u);
-                    if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < h2 && !bonded(s, t))
+                    if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < h2 && !bonded(s, t) &&
+                        !(skip_second_neighbours_ && share_bonded_neighbour(s, t)))
                       pairs_.push_back({{s, t}});
                   }
               }

@@ -6,6 +6,13 @@
 // visited in (s, t) order, so the forces do not depend on when the list was built (nor on the
 // skin). Bonded pairs (intact bonds) never interact through contact; broken or never-created
 // bonds do. Empty lattice sites (voids) take no part.
+//
+// Second neighbours (unbonded spheres with a common neighbour bonded to both, e.g. two spheres 2L
+// apart along an axis with the sphere between bonded to each) are skipped by default: they meet
+// only when the material between them is compressed by half, which the bonds, cells and
+// plasticity already carry; contact there stiffens a hinge that a continuum lets fold. (In a
+// tube crushed to 55 mm, 97% of the contact pairs were such pairs, and no fold had closed.)
+// Crack faces still touch: every path across a crack crosses a broken bond.
 #pragma once
 
 #include "dsem/base/VectorField.h"
@@ -30,8 +37,8 @@ namespace dsem
     };
 
     // skin: how much farther than 2r the neighbour list looks [m] (>= 0; 0 rebuilds it whenever
-    // a sphere moved).
-    PenaltyContact(const CubicLattice &lattice, double stiffness, double skin);
+    // a sphere moved). skip_second_neighbours: false lets every unbonded pair touch.
+    PenaltyContact(const CubicLattice &lattice, double stiffness, double skin, bool skip_second_neighbours = true);
 
     // Adds contact forces to f; returns the statistics of this configuration.
     Statistics add_forces(const VectorField &u, VectorField &f) const;
@@ -50,6 +57,8 @@ namespace dsem
     void update_list(const VectorField &u) const;
     void build_list(const VectorField &u) const;
     bool bonded(std::size_t a, std::size_t b) const;
+    // Do a and b share a neighbour that an intact bond joins to each?
+    bool share_bonded_neighbour(std::size_t a, std::size_t b) const;
     // Centre of t minus centre of s in the deformed configuration.
     std::array<double, 3> separation(std::size_t s, std::size_t t, const VectorField &u) const;
 
@@ -57,6 +66,7 @@ namespace dsem
     double stiffness_;
     double contact_distance_; // 2 r
     double skin_;
+    bool skip_second_neighbours_;
     // The neighbour list: a cache of the configuration last seen, so mutable (a PenaltyContact
     // must not be evaluated from two threads at once).
     mutable std::vector<std::array<std::size_t, 2>> pairs_; // s < t, sorted

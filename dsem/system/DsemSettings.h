@@ -57,6 +57,8 @@ namespace dsem
     double contact_stiffness_factor = 1.0;
     unsigned int max_contacts = 6;
     double contact_skin = 0.3; // contact neighbour list reach beyond 2r, in L (cost only)
+    // Unbonded spheres with a common bonded neighbour do not touch (PenaltyContact).
+    bool contact_skips_second_neighbours = true;
 
     StaticMethod static_method = StaticMethod::newton;
     double static_tolerance = 1e-10; // residual norm relative to the force scale

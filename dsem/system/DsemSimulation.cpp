@@ -60,7 +60,8 @@ namespace dsem
       << m.material.density << " plasticity " << int(m.material.plasticity) << " sigma_y " << m.material.yield_stress
       << " H " << m.material.hardening_modulus << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
       << " beta " << d.rayleigh_beta << " cundall " << d.cundall_alpha << "; fracture " << d.critical_stretch << " "
-      << d.critical_plastic_strain << " contact " << d.contact << " " << d.contact_stiffness_factor << "; cracks "
+      << d.critical_plastic_strain << " contact " << d.contact << " " << d.contact_stiffness_factor
+      << (d.contact && d.contact_skips_second_neighbours ? " skips second neighbours" : "") << "; cracks "
       << m.geometry.cracks.size() << " voids " << m.geometry.voids.size() << " empty sites " << s.lattice().n_empty_sites() << " constraints " << s.constraints().size();
     // The constrained dofs themselves, folded into one number.
     std::uint64_t hash = 1469598103934665603ull;

@@ -52,7 +52,8 @@ namespace dsem
       plasticity_ = std::make_unique<SpherePlasticity>(*lattice_, model_.material);
     if (settings_.contact)
       contact_ = std::make_unique<PenaltyContact>(*lattice_, settings_.contact_stiffness_factor * k.kn_edge,
-                                                  settings_.contact_skin * lattice_->spacing());
+                                                  settings_.contact_skin * lattice_->spacing(),
+                                                  settings_.contact_skips_second_neighbours);
     build_masses();
     build_constraints();
     if (plasticity_)

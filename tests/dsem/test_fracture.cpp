@@ -260,9 +260,27 @@ TEST(Contact, ElasticImpactConservesEnergy)
 
 namespace
 {
-  // Contact forces by testing every pair of spheres (the oracle for the neighbour list).
+  // Is there an intact bond between spheres s and t?
+  bool intact_bond(const CubicLattice &lattice, std::size_t s, std::size_t t)
+  {
+    const auto gs = lattice.grid_index(s), gt = lattice.grid_index(t);
+    bool bonded = false;
+    for (int d = 0; d < CubicLattice::n_directions; ++d)
+      {
+        const auto &e = CubicLattice::directions()[d];
+        if (gt[0] - gs[0] == e[0] && gt[1] - gs[1] == e[1] && gt[2] - gs[2] == e[2])
+          bonded = lattice.has_bond(s, d);
+        if (gs[0] - gt[0] == e[0] && gs[1] - gt[1] == e[1] && gs[2] - gt[2] == e[2])
+          bonded = lattice.has_bond(t, d);
+      }
+    return bonded;
+  }
+
+  // Contact forces by testing every pair of spheres (the oracle for the neighbour list); with
+  // skip_second_neighbours, a pair with a common neighbour bonded to both (searched over every
+  // sphere) does not touch.
   VectorField all_pairs_contact_forces(const CubicLattice &lattice, const VectorField &u, double k,
-                                       std::size_t &n_contacts)
+                                       std::size_t &n_contacts, bool skip_second_neighbours = true)
   {
     const double L = lattice.spacing();
     VectorField f(lattice.n_spheres());
@@ -271,20 +289,20 @@ namespace
       for (std::size_t t = s + 1; t < lattice.n_spheres(); ++t)
         {
           const auto gs = lattice.grid_index(s), gt = lattice.grid_index(t);
-          bool bonded = false;
-          for (int d = 0; d < CubicLattice::n_directions; ++d)
-            {
-              const auto &e = CubicLattice::directions()[d];
-              if (gt[0] - gs[0] == e[0] && gt[1] - gs[1] == e[1] && gt[2] - gs[2] == e[2])
-                bonded = lattice.has_bond(s, d);
-              if (gs[0] - gt[0] == e[0] && gs[1] - gt[1] == e[1] && gs[2] - gt[2] == e[2])
-                bonded = lattice.has_bond(t, d);
-            }
+          bool bonded = intact_bond(lattice, s, t);
           const double r[3] = {(gt[0] - gs[0]) * L + u.x[t] - u.x[s], (gt[1] - gs[1]) * L + u.y[t] - u.y[s],
                                (gt[2] - gs[2]) * L + u.z[t] - u.z[s]};
           const double d = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
           if (bonded || d >= L || d <= 0)
             continue;
+          if (skip_second_neighbours)
+            {
+              bool common = false;
+              for (std::size_t c = 0; c < lattice.n_spheres() && !common; ++c)
+                common = c != s && c != t && intact_bond(lattice, s, c) && intact_bond(lattice, c, t);
+              if (common)
+                continue;
+            }
           ++n_contacts;
           const double scale = k * (L - d) / d;
           f.x[t] += scale * r[0], f.y[t] += scale * r[1], f.z[t] += scale * r[2];
@@ -316,6 +334,7 @@ TEST(Contact, NeighbourListFindsWhatTheAllPairsSearchFinds)
   });
   const double skin = 0.3 * L;
   PenaltyContact contact(lattice, k, skin), every_time(lattice, k, 0.0); // the latter rebuilt at each call
+  PenaltyContact every_pair(lattice, k, skin, false);                       // second neighbours touch too
   std::mt19937 random(7);
   std::uniform_real_distribution<double> jitter(-0.25 * L, 0.25 * L);
   VectorField u(lattice.n_spheres()), drift(lattice.n_spheres());
@@ -346,6 +365,15 @@ TEST(Contact, NeighbourListFindsWhatTheAllPairsSearchFinds)
       VectorField g(lattice.n_spheres());
       every_time.add_forces(u, g);
       ASSERT_EQ(largest_difference(f, g), 0.0) << "evaluation " << step; // the skin changes no bit
+      if (step % 40 == 0) // the oracle with every unbonded pair
+        {
+          std::size_t n_every = 0;
+          const VectorField expected_every = all_pairs_contact_forces(lattice, u, k, n_every, false);
+          VectorField h(lattice.n_spheres());
+          ASSERT_EQ(every_pair.add_forces(u, h).n_contacts, n_every) << "evaluation " << step;
+          ASSERT_LT(largest_difference(h, expected_every), 1e-12 * k * L) << "evaluation " << step;
+          ASSERT_GE(n_every, n_expected) << "evaluation " << step;
+        }
       most_contacts = std::max(most_contacts, n_expected);
     }
   std::printf("neighbour list: %zu builds for %d evaluations, %zu listed pairs, up to %zu contacts\n",
@@ -356,15 +384,52 @@ TEST(Contact, NeighbourListFindsWhatTheAllPairsSearchFinds)
   EXPECT_EQ(every_time.n_list_builds(), static_cast<std::size_t>(n_evaluations));
 
   // Two bonded spheres pushed to 0.8 L: no contact while bonded, contact once the bond is removed,
-  // at the same displacements (the list was built before the removal).
+  // at the same displacements (the list was built before the removal). (With second neighbours
+  // skipped they would still not touch: their common neighbours hold them in the material.)
   VectorField v(lattice.n_spheres()), f(lattice.n_spheres());
   const std::size_t a = lattice.index(1, 2, 2), b = lattice.index(2, 2, 2);
   v.x[b] = -0.2 * L;
-  EXPECT_EQ(contact.add_forces(v, f).n_contacts, 0u);
+  EXPECT_EQ(every_pair.add_forces(v, f).n_contacts, 0u);
   lattice.remove_bond(a, 0);
-  const PenaltyContact::Statistics after = contact.add_forces(v, f);
+  EXPECT_EQ(contact.add_forces(v, f).n_contacts, 0u);
+  const PenaltyContact::Statistics after = every_pair.add_forces(v, f);
   EXPECT_EQ(after.n_contacts, 1u);
   EXPECT_NEAR(after.max_overlap, 0.2 * L, 1e-15);
+}
+
+// Two spheres 2L apart along x with the sphere between bonded to both, pushed to 0.8 L: the
+// material between them is compressed, not two surfaces meeting, so no contact by default (and
+// one with skip_second_neighbours = false). Across a crack the same approach is a contact in
+// both modes, since every path between the faces crosses the crack.
+TEST(Contact, SecondNeighboursInsideTheMaterialDoNotTouch)
+{
+  const double L = 1e-3, k = 1e6;
+  CubicLattice lattice({{8, 5, 5}}, L, {{0, 0, 0}}, GeometryConvention::centres);
+  lattice.create_bonds([&](std::size_t a, std::size_t b) { // a crack plane between x = 4 and 5
+    return (lattice.grid_index(a)[0] <= 4) == (lattice.grid_index(b)[0] <= 4);
+  });
+  PenaltyContact skipping(lattice, k, 0.3 * L), every_pair(lattice, k, 0.3 * L, false);
+  VectorField u(lattice.n_spheres()), f(lattice.n_spheres());
+  const std::size_t inner = lattice.index(3, 2, 2); // (1, 2, 2) and (2, 2, 2) lie behind it
+  u.x[inner] = -1.2 * L;                            // 0.8 L from (1, 2, 2)
+  EXPECT_EQ(skipping.add_forces(u, f).n_contacts, 0u);
+  const PenaltyContact::Statistics every = every_pair.add_forces(u, f);
+  EXPECT_EQ(every.n_contacts, 1u);
+  EXPECT_NEAR(every.max_overlap, 0.2 * L, 1e-15);
+  // Without the bond (2, 2, 2)-(3, 2, 2) the two spheres still share bonded neighbours (e.g.
+  // (2, 1, 2) by face diagonals): still inside the material.
+  lattice.remove_bond(lattice.index(2, 2, 2), 0);
+  EXPECT_EQ(skipping.add_forces(u, f).n_contacts, 0u);
+
+  u.x[inner] = 0;
+  const std::size_t across = lattice.index(6, 2, 2); // pushed to 0.8 L from (4, 2, 2), across the crack
+  u.x[across] = -1.2 * L;
+  const PenaltyContact::Statistics crack_skipping = skipping.add_forces(u, f);
+  EXPECT_EQ(crack_skipping.n_contacts, every_pair.add_forces(u, f).n_contacts);
+  EXPECT_EQ(crack_skipping.n_contacts, 1u); // (6, 2, 2) with (4, 2, 2)
+  std::size_t n_expected = 0;
+  all_pairs_contact_forces(lattice, u, k, n_expected);
+  EXPECT_EQ(crack_skipping.n_contacts, n_expected);
 }
 
 TEST(Contact, EmptySitesOfAVoidTouchNothing)
