@@ -262,7 +262,9 @@ namespace fem
       << " refinements " << s.n_global_refinements << " file '" << s.mesh_file << "' distortion " << s.mesh_distortion
       << "; size " << m.geometry.size[0] << " " << m.geometry.size[1] << " " << m.geometry.size[2] << "; E "
       << m.material.young_modulus << " nu " << m.material.poisson_ratio << " plasticity " << int(m.material.plasticity)
-      << " sigma_y " << m.material.yield_stress << " H " << m.material.hardening_modulus << "; constraints "
+      << " sigma_y " << m.material.yield_stress << " H " << m.material.hardening_modulus
+      << (m.material.saturation_stress > 0 ? " saturation " + std::to_string(m.material.saturation_stress) : std::string())
+      << "; constraints "
       << m.constraints.size() << " pressures " << m.loads.pressures.size() << " forces " << m.loads.forces.size();
     for (const auto &c : m.constraints)
       f << " [" << c.region.text << "]";

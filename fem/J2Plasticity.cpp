@@ -8,22 +8,24 @@ namespace fem
   using dealii::SymmetricTensor;
 
   J2Plasticity::J2Plasticity(double young_modulus, double poisson_ratio, double yield_stress,
-                             double hardening_modulus)
+                             double hardening_modulus, double saturation_stress)
     : bulk_modulus_(young_modulus / (3 * (1 - 2 * poisson_ratio)))
     , shear_modulus_(young_modulus / (2 * (1 + poisson_ratio)))
-    , yield_stress_(yield_stress)
-    , hardening_modulus_(hardening_modulus)
   {
     if (!(young_modulus > 0) || !(poisson_ratio > -1 && poisson_ratio < 0.5) || !(yield_stress > 0) ||
-        !(hardening_modulus >= 0))
-      throw std::invalid_argument("J2Plasticity: needs E > 0, -1 < nu < 0.5, sigma_y > 0, H >= 0");
+        !(hardening_modulus >= 0) || !(saturation_stress == 0 || saturation_stress > yield_stress))
+      throw std::invalid_argument(
+        "J2Plasticity: needs E > 0, -1 < nu < 0.5, sigma_y > 0, H >= 0, saturation 0 or > sigma_y");
+    flow_.yield_stress = yield_stress;
+    flow_.hardening_modulus = hardening_modulus;
+    flow_.saturation_stress = saturation_stress;
     elastic_tangent_ =
       bulk_modulus_ * dealii::outer_product(dealii::unit_symmetric_tensor<3>(), dealii::unit_symmetric_tensor<3>()) +
       2 * shear_modulus_ * dealii::deviator_tensor<3>();
   }
 
   J2Plasticity::J2Plasticity(const dsem::Material &m)
-    : J2Plasticity(m.young_modulus, m.poisson_ratio, m.yield_stress, m.hardening_modulus)
+    : J2Plasticity(m.young_modulus, m.poisson_ratio, m.yield_stress, m.hardening_modulus, m.saturation_stress)
   {}
 
   double J2Plasticity::von_mises_stress(const Stress &stress)
@@ -53,8 +55,9 @@ namespace fem
       }
 
     // Radial return: the flow direction is the trial deviator's, the increment is closed form
-    // because hardening is linear.
-    const double delta_alpha = yield_function / (3 * mu + hardening_modulus_);
+    // because the flow stress is piecewise linear.
+    const double delta_alpha =
+      flow_.plastic_multiplier(trial_equivalent, old_state.equivalent_plastic_strain, mu);
     const SymmetricTensor<2, 3> n = trial_deviator / trial_norm;
     const double theta = 1 - 3 * mu * delta_alpha / trial_equivalent;
     r.stress = pressure_part * one + theta * trial_deviator;
@@ -64,7 +67,8 @@ namespace fem
     r.plastic_increment = delta_alpha;
     if (tangent)
       {
-        const double theta_bar = 3 * mu / (3 * mu + hardening_modulus_) - 3 * mu * delta_alpha / trial_equivalent;
+        const double H = flow_.hardening_slope(r.state.equivalent_plastic_strain);
+        const double theta_bar = 3 * mu / (3 * mu + H) - 3 * mu * delta_alpha / trial_equivalent;
         *tangent = bulk_modulus_ * dealii::outer_product(one, one) + 2 * mu * theta * dealii::deviator_tensor<3>() -
                    2 * mu * theta_bar * dealii::outer_product(n, n);
       }

@@ -1,5 +1,6 @@
 // Small-strain J2 (von Mises) plasticity with linear isotropic hardening (H = 0: perfect
-// plasticity), integrated by the radial return (backward Euler) with its consistent tangent.
+// plasticity), optionally capped at a saturation stress (dsem::Material::flow_stress), integrated
+// by the radial return (backward Euler) with its consistent tangent.
 // A constitutive evaluator in the MFEM/HOOMD sense: parameters + stress() + tangent(), no mesh,
 // so it is tested on homogeneous strain paths alone and plugged into the FEM assembly loop.
 #pragma once
@@ -33,7 +34,8 @@ namespace fem
       double plastic_increment = 0.0; // delta alpha of this step
     };
 
-    J2Plasticity(double young_modulus, double poisson_ratio, double yield_stress, double hardening_modulus);
+    J2Plasticity(double young_modulus, double poisson_ratio, double yield_stress, double hardening_modulus,
+                 double saturation_stress = 0.0);
     explicit J2Plasticity(const dsem::Material &material);
 
     static const char *name() { return "j2"; }
@@ -47,14 +49,11 @@ namespace fem
     const Tangent &elastic_tangent() const { return elastic_tangent_; }
     double bulk_modulus() const { return bulk_modulus_; }
     double shear_modulus() const { return shear_modulus_; }
-    double yield_stress() const { return yield_stress_; }
-    double hardening_modulus() const { return hardening_modulus_; }
+    double yield_stress() const { return flow_.yield_stress; }
+    double hardening_modulus() const { return flow_.hardening_modulus; }
 
-    // Current yield stress sigma_y + H alpha.
-    double flow_stress(const State &state) const
-    {
-      return yield_stress_ + hardening_modulus_ * state.equivalent_plastic_strain;
-    }
+    // Current yield stress min(sigma_y + H alpha, saturation stress).
+    double flow_stress(const State &state) const { return flow_.flow_stress(state.equivalent_plastic_strain); }
 
     static double von_mises_stress(const Stress &stress);
 
@@ -63,8 +62,7 @@ namespace fem
 
     double bulk_modulus_;
     double shear_modulus_;
-    double yield_stress_;
-    double hardening_modulus_;
+    dsem::Material flow_; // the flow stress law (yield stress, hardening, saturation)
     Tangent elastic_tangent_;
   };
 } // namespace fem

@@ -35,6 +35,10 @@ namespace dsemfem
     s.declare_real("yield stress", 250e6, ParameterRange::positive(), "Initial yield stress sigma_y [Pa] (plastic models).");
     s.declare_real("hardening modulus", 0.0, ParameterRange::non_negative(),
                    "Linear isotropic hardening modulus H [Pa]; 0 is perfect plasticity.");
+    s.declare_real("saturation stress", 0.0, ParameterRange::non_negative(),
+                   "j2: flow stress [Pa] at which the hardening stops (perfectly plastic beyond, as a\n"
+                   "metal's true stress levels off at large strain); 0: no cap (linear hardening without\n"
+                   "bound). Otherwise above the yield stress.");
     s.declare_text("stiffness regions", "", "a ';'-separated list of 'box(x0, y0, z0, x1, y1, z1) : factor'",
                    "Boxes whose Young's modulus is the material's times a positive factor (later boxes\n"
                    "multiply again where they overlap); the density is unchanged. DSEM: bonds whose midpoint\n"
@@ -299,6 +303,10 @@ namespace dsemfem
                                                          : dsem::PlasticityModel::none;
     model.material.yield_stress = prm.get_double(material, "yield stress");
     model.material.hardening_modulus = prm.get_double(material, "hardening modulus");
+    model.material.saturation_stress = prm.get_double(material, "saturation stress");
+    if (model.material.saturation_stress > 0 && !(model.material.saturation_stress > model.material.yield_stress))
+      throw InputError("Material/saturation stress", prm.get(material, "saturation stress"),
+                       "0 (no cap) or above the yield stress " + prm.get(material, "yield stress"));
     for (const std::string &entry : entries_of(prm, material, "stiffness regions", "Material/stiffness regions"))
       {
         const auto [region_text, value] = labelled(entry, "Material/stiffness regions", "'box(...) : factor'");

@@ -18,6 +18,31 @@ namespace dsem
     PlasticityModel plasticity = PlasticityModel::none;
     double yield_stress = 250e6;     // sigma_y [Pa]
     double hardening_modulus = 0.0;  // linear isotropic hardening H [Pa]
+    // Flow stress at which the hardening stops (perfect plasticity beyond) [Pa]; 0: no cap.
+    double saturation_stress = 0.0;
+
+    // The flow stress min(sigma_y + H alpha, saturation) at equivalent plastic strain alpha, its
+    // slope there, and the plastic multiplier of a radial return from a trial equivalent stress q
+    // that exceeds flow_stress(alpha) (shear modulus mu): the root of q - 3 mu d = flow(alpha + d),
+    // closed form because the flow stress is piecewise linear.
+    double flow_stress(double alpha) const
+    {
+      const double linear = yield_stress + hardening_modulus * alpha;
+      return saturation_stress > 0 && linear > saturation_stress ? saturation_stress : linear;
+    }
+    double hardening_slope(double alpha) const
+    {
+      return saturation_stress > 0 && yield_stress + hardening_modulus * alpha >= saturation_stress ? 0.0
+                                                                                                   : hardening_modulus;
+    }
+    double plastic_multiplier(double q, double alpha, double mu) const
+    {
+      const double d = (q - flow_stress(alpha)) / (3 * mu + hardening_slope(alpha));
+      if (saturation_stress > 0 && hardening_slope(alpha) > 0 &&
+          yield_stress + hardening_modulus * (alpha + d) > saturation_stress)
+        return (q - saturation_stress) / (3 * mu); // the cap is reached within the step
+      return d;
+    }
 
     double lame_lambda() const
     {

@@ -4,8 +4,16 @@
 
 namespace dsem
 {
-  J2ReturnMapping::J2ReturnMapping(double E, double nu, double sigma_y, double H)
-    : lambda_(E * nu / ((1 + nu) * (1 - 2 * nu))), mu_(E / (2 * (1 + nu))), yield_stress_(sigma_y), hardening_(H)
+  J2ReturnMapping::J2ReturnMapping(double E, double nu, double sigma_y, double H, double saturation)
+    : lambda_(E * nu / ((1 + nu) * (1 - 2 * nu))), mu_(E / (2 * (1 + nu)))
+  {
+    flow_.yield_stress = sigma_y;
+    flow_.hardening_modulus = H;
+    flow_.saturation_stress = saturation;
+  }
+
+  J2ReturnMapping::J2ReturnMapping(const Material &m)
+    : J2ReturnMapping(m.young_modulus, m.poisson_ratio, m.yield_stress, m.hardening_modulus, m.saturation_stress)
   {}
 
   J2ReturnMapping::Symmetric J2ReturnMapping::stress(const Symmetric &strain, const Symmetric &plastic) const
@@ -45,8 +53,9 @@ namespace dsem
         stress_out = trial;
         return 0.0;
       }
-    // Radial return: d_gamma = f / (3 mu + H); flow direction n = 3/2 s / q.
-    const double d_gamma = f / (3 * mu_ + hardening_);
+    // Radial return: d_gamma = f / (3 mu + H) (H = 0 on the saturation stress); flow direction
+    // n = 3/2 s / q.
+    const double d_gamma = flow_.plastic_multiplier(q, alpha_old, mu_);
     const double scale = 1.0 - 3 * mu_ * d_gamma / q;
     for (int c = 0; c < 6; ++c)
       {

@@ -1,9 +1,12 @@
-// Small-strain von Mises plasticity with linear isotropic hardening, by radial return
-// (Simo & Hughes 1998, box 3.1): the trial deviatoric stress s = 2 mu (dev e - e_p) is scaled back
-// onto the yield surface sqrt(3/2) |s| = sigma_y + H alpha when it lies outside. Flow is
+// Small-strain von Mises plasticity with linear isotropic hardening, optionally capped at a
+// saturation stress (Material::flow_stress), by radial return (Simo & Hughes 1998, box 3.1): the
+// trial deviatoric stress s = 2 mu (dev e - e_p) is scaled back onto the yield surface
+// sqrt(3/2) |s| = flow(alpha) when it lies outside. Flow is
 // deviatoric, so plastic strain keeps the volume. Symmetric tensors are stored as
 // (xx, yy, zz, yz, xz, xy) tensor components.
 #pragma once
+
+#include "dsem/model/Material.h"
 
 #include <array>
 
@@ -14,7 +17,9 @@ namespace dsem
   public:
     using Symmetric = std::array<double, 6>;
 
-    J2ReturnMapping(double young_modulus, double poisson_ratio, double yield_stress, double hardening_modulus);
+    J2ReturnMapping(double young_modulus, double poisson_ratio, double yield_stress, double hardening_modulus,
+                    double saturation_stress = 0.0);
+    explicit J2ReturnMapping(const Material &material);
 
     // From the total strain and the committed plastic strain / equivalent plastic strain, the
     // new ones and the stress. Returns the plastic multiplier (0 for an elastic step).
@@ -22,10 +27,11 @@ namespace dsem
                   double &alpha_new, Symmetric &stress) const;
 
     Symmetric stress(const Symmetric &strain, const Symmetric &plastic) const;
-    double yield_stress(double alpha) const { return yield_stress_ + hardening_ * alpha; }
+    double yield_stress(double alpha) const { return flow_.flow_stress(alpha); }
     double lambda() const { return lambda_; }
     double mu() const { return mu_; }
-    double hardening_modulus() const { return hardening_; }
+    // d yield_stress / d alpha at alpha: H below the saturation stress, 0 on it.
+    double hardening_slope(double alpha) const { return flow_.hardening_slope(alpha); }
     static double von_mises(const Symmetric &stress);
     static double trace(const Symmetric &a) { return a[0] + a[1] + a[2]; }
     // a : b of symmetric tensors.
@@ -37,6 +43,7 @@ namespace dsem
     }
 
   private:
-    double lambda_, mu_, yield_stress_, hardening_;
+    double lambda_, mu_;
+    Material flow_; // the flow stress law (yield stress, hardening, saturation)
   };
 } // namespace dsem

@@ -122,7 +122,7 @@ namespace dsem
                             const J2ReturnMapping::Symmetric &p_old, double alpha_old, J2ReturnMapping::Symmetric &p_new,
                             double &alpha_new)
     {
-      const double lambda = law.lambda(), mu = law.mu(), H = law.hardening_modulus();
+      const double lambda = law.lambda(), mu = law.mu();
       int free[3] = {0, 0, 0}, k = 0;
       double known = 0; // trace of the elastic strain over the fitted normal components
       for (int c = 0; c < 3; ++c)
@@ -156,6 +156,7 @@ namespace dsem
           const double norm = std::sqrt(J2ReturnMapping::contract(s, s));
           const double q = std::sqrt(1.5) * norm;
           const double theta = d_gamma > 0 ? 1 - 3 * mu * d_gamma / q : 1.0;
+          const double H = law.hardening_slope(alpha_new);
           const double theta_bar = d_gamma > 0 ? 1 / (1 + H / (3 * mu)) - (1 - theta) : 0.0;
           const double kappa = lambda + 2 * mu / 3;
           auto newton_step = [&](double th, double th_bar) {
@@ -211,7 +212,7 @@ namespace dsem
   } // namespace
 
   SpherePlasticity::SpherePlasticity(const CubicLattice &lattice, const Material &m)
-    : lattice_(lattice), law_(m.young_modulus, m.poisson_ratio, m.yield_stress, m.hardening_modulus)
+    : lattice_(lattice), law_(m)
   {
     rebuild();
   }

@@ -58,7 +58,9 @@ namespace dsem
       << name_of(d.convention) << " model " << name_of(d.stiffness_model) << " rule " << name_of(d.boundary_rule)
       << " eta " << d.closure_eta << " free faces " << d.free_face_plane_stress << "; E " << m.material.young_modulus << " nu " << m.material.poisson_ratio << " rho "
       << m.material.density << " plasticity " << int(m.material.plasticity) << " sigma_y " << m.material.yield_stress
-      << " H " << m.material.hardening_modulus << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
+      << " H " << m.material.hardening_modulus
+      << (m.material.saturation_stress > 0 ? " saturation " + std::to_string(m.material.saturation_stress) : std::string())
+      << "; damping " << int(d.damping) << " alpha " << d.rayleigh_alpha
       << " beta " << d.rayleigh_beta << " cundall " << d.cundall_alpha << "; fracture " << d.critical_stretch << " "
       << d.critical_plastic_strain << " contact " << d.contact << " " << d.contact_stiffness_factor
       << (d.contact && d.contact_skips_second_neighbours ? " skips second neighbours" : "") << "; cracks "

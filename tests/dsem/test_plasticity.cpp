@@ -36,6 +36,45 @@ TEST(J2ReturnMapping, ElasticTrialStateIsUnchanged)
     EXPECT_EQ(sigma[c], expected[c]);
 }
 
+// With a saturation stress the flow stress is min(sigma_y + H alpha, cap). A proportional
+// (pure shear) strain path ends where one step from zero to the final strain ends (the radial
+// return is exact on such a path), on the cap: q = cap = q_trial - 3 mu alpha.
+TEST(J2ReturnMapping, SaturationStressCapsTheFlowStress)
+{
+  const double E = 200e9, nu = 0.3, sy = 250e6, H = 2e9, cap = 400e6;
+  const double mu = E / (2 * (1 + nu));
+  const J2ReturnMapping law(E, nu, sy, H, cap);
+  EXPECT_NEAR(law.yield_stress(0.5 * (cap - sy) / H), sy + 0.5 * (cap - sy), 1e-6);
+  EXPECT_EQ(law.yield_stress(2 * (cap - sy) / H), cap);
+  EXPECT_EQ(law.hardening_slope(0.5 * (cap - sy) / H), H);
+  EXPECT_EQ(law.hardening_slope(2 * (cap - sy) / H), 0.0);
+  const double gamma_end = 0.3; // engineering shear strain, far beyond the cap (alpha_cap = 0.075)
+  Sym p, sigma;
+  double alpha = 0;
+  int n_below = 0, n_capped = 0;
+  for (int k = 1; k <= 60; ++k)
+    {
+      const Sym strain{{0, 0, 0, 0, 0, 0.5 * gamma_end * k / 60}};
+      Sym p_new;
+      double alpha_new;
+      law.update(strain, p, alpha, p_new, alpha_new, sigma);
+      EXPECT_NEAR(J2ReturnMapping::von_mises(sigma), std::min(sy + H * alpha_new, cap), 1e-9 * sy) << "step " << k;
+      (alpha_new < (cap - sy) / H ? n_below : n_capped)++;
+      p = p_new, alpha = alpha_new;
+    }
+  EXPECT_GT(n_below, 5);
+  EXPECT_GT(n_capped, 5);
+  const Sym end{{0, 0, 0, 0, 0, 0.5 * gamma_end}};
+  Sym p_one, sigma_one;
+  double alpha_one = 0;
+  law.update(end, Sym{}, 0.0, p_one, alpha_one, sigma_one);
+  const double q_trial = J2ReturnMapping::von_mises(law.stress(end, Sym{}));
+  EXPECT_NEAR(alpha_one, (q_trial - cap) / (3 * mu), 1e-12 * alpha_one);
+  EXPECT_NEAR(alpha, alpha_one, 1e-12 * alpha_one);
+  EXPECT_NEAR(sigma[5], sigma_one[5], 1e-9 * sy);
+  EXPECT_NEAR(J2ReturnMapping::von_mises(sigma), cap, 1e-9 * sy);
+}
+
 TEST(J2ReturnMapping, UniaxialTrialStateReturnsExactly)
 {
   // Strain with a purely deviatoric part along x: e = diag(2a, -a, -a). Trial s = 2 mu e,

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 using fem::J2Plasticity;
@@ -111,6 +112,40 @@ TEST(FemJ2Plasticity, UniaxialStressMonotonicMatchesClosedForm)
     }
 }
 
+// Bilinear hardening capped at a saturation stress: in uniaxial stress the stress follows
+// sigma_y + E_t (eps - eps_y) up to the cap and stays on it (the step that crosses the cap
+// included), while the equivalent plastic strain keeps growing as eps - sigma / E.
+TEST(FemJ2Plasticity, SaturationStressCapsTheUniaxialStress)
+{
+  const double eps_y = sigma_y / E, H = 2e9, saturation = 400e6;
+  const J2Plasticity law(E, nu, sigma_y, H, saturation);
+  const double tangent_modulus = E * H / (E + H);
+  const double eps_cap = eps_y + (saturation - sigma_y) / tangent_modulus; // 0.0763
+  J2Plasticity::State state;
+  double e = 0;
+  int n_capped = 0;
+  for (const double strain : path({0.0, 0.5 * eps_cap, 0.97 * eps_cap, 1.03 * eps_cap, 3 * eps_cap}, 5))
+    {
+      const UniaxialStress r = uniaxial_stress(law, strain, state, e);
+      const double expected = strain <= eps_y     ? E * strain
+                              : strain <= eps_cap ? sigma_y + tangent_modulus * (strain - eps_y)
+                                                  : saturation;
+      EXPECT_NEAR(r.stress, expected, 1e-9 * sigma_y) << "strain " << strain;
+      if (strain > eps_cap)
+        {
+          ++n_capped;
+          EXPECT_NEAR(r.state.equivalent_plastic_strain, strain - saturation / E, 1e-12) << "strain " << strain;
+          EXPECT_EQ(law.flow_stress(r.state), saturation);
+        }
+      state = r.state;
+      e = r.lateral_strain;
+    }
+  EXPECT_GE(n_capped, 5);
+  // Without the cap the same law hardens on: 2.5 x the cap's stress at 3 eps_cap.
+  const J2Plasticity linear(E, nu, sigma_y, H);
+  EXPECT_GT(uniaxial_stress(linear, 3 * eps_cap, J2Plasticity::State(), 0.0).stress, 1.5 * saturation);
+}
+
 TEST(FemJ2Plasticity, UniaxialStressUnloadingIsElastic)
 {
   const double eps_y = sigma_y / E, H = 10e9;
@@ -200,9 +235,11 @@ TEST(FemJ2Plasticity, ConsistentTangentMatchesFiniteDifferences)
   std::uniform_real_distribution<double> u(-1, 1);
   int n_plastic = 0, n_elastic = 0;
   double worst = 0;
-  for (const double H : {0.0, 4e9})
+  // The third law reaches its saturation stress at alpha = 3e-3, inside the committed states'
+  // range (0 - 4e-3): samples start below and on the cap, and some steps cross it.
+  for (const auto &[H, saturation] : {std::pair{0.0, 0.0}, std::pair{4e9, 0.0}, std::pair{4e9, sigma_y + 4e9 * 3e-3}})
     {
-      const J2Plasticity law(E, nu, sigma_y, H);
+      const J2Plasticity law(E, nu, sigma_y, H, saturation);
       for (int sample = 0; sample < 40; ++sample)
         {
           // A random committed state (deviatoric plastic strain, some hardening) and strain.
@@ -238,7 +275,8 @@ TEST(FemJ2Plasticity, ConsistentTangentMatchesFiniteDifferences)
                       max_entry = std::max(max_entry, std::abs(exact));
                     }
               }
-          EXPECT_LT(max_error / max_entry, 1e-6) << "H = " << H << ", sample " << sample << (yielding ? " (plastic)" : " (elastic)");
+          EXPECT_LT(max_error / max_entry, 1e-6) << "H = " << H << ", saturation " << saturation << ", sample "
+                                                 << sample << (yielding ? " (plastic)" : " (elastic)");
           worst = std::max(worst, max_error / max_entry);
         }
     }
@@ -253,4 +291,5 @@ TEST(FemJ2Plasticity, RejectsNonPhysicalParameters)
   EXPECT_THROW(J2Plasticity(E, 0.5, sigma_y, 0), std::invalid_argument);
   EXPECT_THROW(J2Plasticity(E, 0.3, 0, 0), std::invalid_argument);
   EXPECT_THROW(J2Plasticity(E, 0.3, sigma_y, -1), std::invalid_argument);
+  EXPECT_THROW(J2Plasticity(E, 0.3, sigma_y, 1e9, 0.9 * sigma_y), std::invalid_argument); // cap below yield
 }

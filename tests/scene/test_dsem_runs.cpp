@@ -163,6 +163,7 @@ TEST(DsemRuns, BadDsemInputExitsWith2NamingTheParameter)
     {vibration, "DSEM/layers = 1", "DSEM/layers"},
     {block, "Material/yield stress = 0", "Material/yield stress"},
     {block, "Material/yield stress = -1e6", "Material/yield stress"},
+    {block, "Material/saturation stress = 2e8", "Material/saturation stress"}, // below the yield stress
     {block, "DSEM/Fracture/critical stretch = -0.01", "DSEM/Fracture/critical stretch"},
     {block, "Geometry/cracks = slit(0.2, 0.2, 0.3, 0.2)", "Geometry/cracks"},          // outside the body
     {block, "Geometry/cracks = slit(0.021, 0.0101, 0.0211, 0.0101)", "Geometry/cracks"}, // cuts no bond
