@@ -1,6 +1,7 @@
 #include "dsem/plasticity/J2ReturnMapping.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace dsem
 {
@@ -10,6 +11,8 @@ namespace dsem
     flow_.yield_stress = sigma_y;
     flow_.hardening_modulus = H;
     flow_.saturation_stress = saturation;
+    if (!(saturation == 0 || saturation > sigma_y))
+      throw std::invalid_argument("J2ReturnMapping: the saturation stress must be 0 (none) or above the yield stress");
   }
 
   J2ReturnMapping::J2ReturnMapping(const Material &m)

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <functional>
 #include <random>
+#include <stdexcept>
 
 using namespace dsem;
 using Sym = J2ReturnMapping::Symmetric;
@@ -73,6 +74,7 @@ TEST(J2ReturnMapping, SaturationStressCapsTheFlowStress)
   EXPECT_NEAR(alpha, alpha_one, 1e-12 * alpha_one);
   EXPECT_NEAR(sigma[5], sigma_one[5], 1e-9 * sy);
   EXPECT_NEAR(J2ReturnMapping::von_mises(sigma), cap, 1e-9 * sy);
+  EXPECT_THROW(J2ReturnMapping(E, nu, sy, H, 0.9 * sy), std::invalid_argument); // a cap below yield
 }
 
 TEST(J2ReturnMapping, UniaxialTrialStateReturnsExactly)
