@@ -87,7 +87,6 @@ namespace coupling
     fem_fields_->write(data_out, time); // the mesh in reference coordinates, once
     if (problem_.is_root())
       write_lattice(time);
-    ++n_outputs_;
   }
 
   void HybridOutput::write_lattice(double time)

@@ -34,7 +34,6 @@ namespace coupling
     void write(double time);
     std::string fem_file() const { return name_ + "_fem.xdmf"; }
     std::string lattice_file() const { return name_ + "_dsem.xdmf"; }
-    unsigned int n_outputs() const { return n_outputs_; }
 
   private:
     void write_lattice(double time);
@@ -42,7 +41,6 @@ namespace coupling
     const HybridProblem &problem_;
     std::filesystem::path directory_;
     std::string name_;
-    unsigned int n_outputs_ = 0;
     std::unique_ptr<fem::XdmfFieldSeries> fem_fields_; // created at the first output
     std::unique_ptr<dsem::XdmfPointWriter> lattice_; // the root rank's
     std::vector<double> reference_positions_;        // n x 3, the lattice's points

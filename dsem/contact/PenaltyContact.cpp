@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 namespace dsem
@@ -39,6 +38,7 @@ namespace dsem
     for (const int c : delta)
       if (c < -2 || c > 2)
         return false;
+    // Every site one bond from a (both ways along the 9 directions) that is bonded to both.
     for (int d = 0; d < CubicLattice::n_directions; ++d)
       for (const int sign : {1, -1})
         {
@@ -46,17 +46,8 @@ namespace dsem
           const int i = ga[0] + sign * e[0], j = ga[1] + sign * e[1], k = ga[2] + sign * e[2];
           if (!lattice_.inside(i, j, k))
             continue;
-          // The rest of the way, c to b, must itself be one bond: at most one site per axis.
-          bool one_bond = true;
-          for (int x = 0; x < 3; ++x)
-            one_bond = one_bond && std::abs(delta[x] - sign * e[x]) <= 1;
-          if (!one_bond)
-            continue;
           const std::size_t c = lattice_.index(i, j, k);
-          if (c == b)
-            continue;
-          const bool a_to_c = sign > 0 ? lattice_.has_bond(a, d) : lattice_.has_bond(c, d);
-          if (a_to_c && bonded(c, b))
+          if (c != b && bonded(a, c) && bonded(c, b))
             return true;
         }
     return false;

@@ -25,24 +25,18 @@ namespace dsem
     // slope there, and the plastic multiplier of a radial return from a trial equivalent stress q
     // that exceeds flow_stress(alpha) (shear modulus mu): the root of q - 3 mu d = flow(alpha + d),
     // closed form because the flow stress is piecewise linear.
-    double flow_stress(double alpha) const
-    {
-      const double linear = yield_stress + hardening_modulus * alpha;
-      return saturation_stress > 0 && linear > saturation_stress ? saturation_stress : linear;
-    }
-    double hardening_slope(double alpha) const
-    {
-      return saturation_stress > 0 && yield_stress + hardening_modulus * alpha >= saturation_stress ? 0.0
-                                                                                                   : hardening_modulus;
-    }
+    double flow_stress(double alpha) const { return capped(alpha) ? saturation_stress : linear_flow_stress(alpha); }
+    double hardening_slope(double alpha) const { return capped(alpha) ? 0.0 : hardening_modulus; }
     double plastic_multiplier(double q, double alpha, double mu) const
     {
       const double d = (q - flow_stress(alpha)) / (3 * mu + hardening_slope(alpha));
-      if (saturation_stress > 0 && hardening_slope(alpha) > 0 &&
-          yield_stress + hardening_modulus * (alpha + d) > saturation_stress)
+      if (!capped(alpha) && capped(alpha + d))
         return (q - saturation_stress) / (3 * mu); // the cap is reached within the step
       return d;
     }
+    double linear_flow_stress(double alpha) const { return yield_stress + hardening_modulus * alpha; }
+    // On the cap (where the slope is 0).
+    bool capped(double alpha) const { return saturation_stress > 0 && linear_flow_stress(alpha) >= saturation_stress; }
 
     double lame_lambda() const
     {
