@@ -45,6 +45,21 @@ namespace dsemfem
                    "the plastic strain, and the error then falls with more layers; but 3 layers then carry\n"
                    "only 0.8-0.9 of the plastic moment (docs/dsem.md, 'Free faces'). false: the fitted\n"
                    "strain everywhere.");
+    s.declare_selection("j2 stress", "fitted strain", "fitted strain|lattice",
+                        "j2: the stress that a sphere's return maps to the yield surface. fitted strain:\n"
+                        "C : (E - e_p), E the Green-Lagrange strain of a least-squares fit of the sphere's\n"
+                        "neighbourhood (exactly the continuum J2 model under homogeneous strain). lattice: the\n"
+                        "stress the lattice's springs carry at the sphere, -(1/V) dW/de_p; the sphere flows\n"
+                        "along its deviator, so every flow releases lattice energy (none is refused) and no\n"
+                        "sphere's springs stay above the flow stress, also on faces and edges where the fit is\n"
+                        "one-sided (objective stiffness model only; free face plane stress must be false;\n"
+                        "docs/dsem.md, 'Return on the lattice's stress'). Explicit dynamics only.");
+    s.declare_real("j2 lattice tolerance", 1e-3, ParameterRange::greater_than(0.0),
+                   "j2 stress = lattice: the return is repeated within a step (one more force evaluation\n"
+                   "each) until no sphere's von Mises stress exceeds its flow stress by more than this\n"
+                   "fraction (a sphere that flows alone undershoots).");
+    s.declare_integer("j2 lattice max passes", 20, 1, 1000,
+                      "j2 stress = lattice: at most this many force evaluations after the first per step.");
 
     s.enter_subsection("Dynamics");
     s.declare_selection("damping", "none", "none|rayleigh|cundall|adaptive",
@@ -125,6 +140,9 @@ namespace dsemfem
                       : rule == "calibrated" ? dsem::BoundaryRule::calibrated
                                              : dsem::BoundaryRule::cell;
     d.free_face_plane_stress = prm.get_bool(p, "free face plane stress");
+    d.j2_stress = prm.get(p, "j2 stress") == "lattice" ? dsem::J2Stress::lattice : dsem::J2Stress::fitted_strain;
+    d.j2_lattice_tolerance = prm.get_double(p, "j2 lattice tolerance");
+    d.j2_lattice_max_passes = static_cast<unsigned int>(prm.get_integer(p, "j2 lattice max passes"));
 
     const std::vector<std::string> dyn{"DSEM", "Dynamics"};
     const std::string damping = prm.get(dyn, "damping");

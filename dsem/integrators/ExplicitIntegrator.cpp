@@ -146,6 +146,7 @@ namespace dsem
         energies_.dissipated += r.plastic_work;
         n_flowing_returns_ += r.n_flowing_returns;
         n_refused_returns_ += r.n_refused_returns;
+        n_return_passes_ += r.n_return_passes;
       }
     energies_.strain = r.strain_energy;
     contact_ = r.contact;

@@ -32,6 +32,9 @@ namespace dsem
     double mu() const { return mu_; }
     // d yield_stress / d alpha at alpha: H below the saturation stress, 0 on it.
     double hardening_slope(double alpha) const { return flow_.hardening_slope(alpha); }
+    // The multiplier that returns a von Mises stress q to the flow stress when the stress falls by
+    // 3 mu per unit multiplier (Material::plastic_multiplier; mu need not be the material's).
+    double plastic_multiplier(double q, double alpha, double mu) const { return flow_.plastic_multiplier(q, alpha, mu); }
     static double von_mises(const Symmetric &stress);
     static double trace(const Symmetric &a) { return a[0] + a[1] + a[2]; }
     // a : b of symmetric tensors.

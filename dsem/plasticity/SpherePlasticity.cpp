@@ -1,6 +1,10 @@
 #include "dsem/plasticity/SpherePlasticity.h"
 
+#include "dsem/bonds/CellTerms.h"
+
 #include <Eigen/Dense>
+
+#include <cmath>
 
 #include <map>
 #include <stdexcept>
@@ -417,6 +421,129 @@ namespace dsem
         for (int c = 0; c < 6; ++c)
           trial.plastic_strain[6 * s + c] = p_new[c];
         trial.equivalent_plastic_strain[s] = alpha;
+        ++n_flowing;
+      }
+    return n_flowing;
+  }
+
+  double SpherePlasticity::lattice_flow(std::size_t s, const double *conjugate, double volume,
+                                        const LatticeStiffness &stiffness, const double *P, double N[6],
+                                        double &modulus) const
+  {
+    modulus = 0;
+    if (lattice_.is_empty_site(s) || !(volume > 0))
+      return 0;
+    J2ReturnMapping::Symmetric dev;
+    for (int c = 0; c < 6; ++c)
+      dev[c] = conjugate[6 * s + c];
+    const double mean = J2ReturnMapping::trace(dev) / 3;
+    for (int c = 0; c < 3; ++c)
+      dev[c] -= mean;
+    const double q = std::sqrt(1.5 * J2ReturnMapping::contract(dev, dev)) / volume;
+    if (!(q > 0))
+      return 0;
+    for (int c = 0; c < 6; ++c)
+      N[c] = 1.5 * dev[c] / (q * volume);
+    // N : K : N. A bond of rest length l_p = sqrt(l0^2 + 2 X . p_bar X) (InternalForce) whose two
+    // spheres flow by d_gamma N loses the elastic elongation d_gamma X . N X / l_p, and the
+    // conjugate of each sphere falls by kn (X . N X)^2 / (2 l_p^2) per unit d_gamma.
+    const double L = lattice_.spacing();
+    const auto g = lattice_.grid_index(s);
+    double K = 0;
+    for (int d = 0; d < nd; ++d)
+      {
+        const auto &e = CubicLattice::directions()[d];
+        const double X[3] = {L * e[0], L * e[1], L * e[2]};
+        const double XX[6] = {X[0] * X[0], X[1] * X[1], X[2] * X[2], 2 * X[1] * X[2], 2 * X[0] * X[2], 2 * X[0] * X[1]};
+        double XNX = 0;
+        for (int c = 0; c < 6; ++c)
+          XNX += XX[c] * N[c];
+        auto add = [&](std::size_t first, std::size_t second) {
+          const double kn = stiffness.normal(first, d);
+          if (kn == 0)
+            return;
+          double XpX = 0; // X . p_bar X
+          for (int c = 0; c < 6; ++c)
+            XpX += 0.5 * XX[c] * (P[6 * first + c] + P[6 * second + c]);
+          K += kn * XNX * XNX / (2 * (L * L * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) + 2 * XpX));
+        };
+        if (lattice_.has_bond(s, d))
+          add(s, s + lattice_.offset(d));
+        if (lattice_.inside(g[0] - e[0], g[1] - e[1], g[2] - e[2]) && lattice_.has_bond(s - lattice_.offset(d), d))
+          add(s - lattice_.offset(d), s);
+      }
+    if (stiffness.has_cell_tangential())
+      {
+        // A tangential cell term sees the mean plastic strain of its 8 corners: a corner's share
+        // of the cell's stiffness along N under uniform flow is 1/8 of it.
+        const double M[3][3] = {{N[0], N[5], N[4]}, {N[5], N[1], N[3]}, {N[4], N[3], N[2]}};
+        for (int a = 0; a < 8; ++a)
+          {
+            const int i = g[0] - (a & 1), j = g[1] - ((a >> 1) & 1), k = g[2] - ((a >> 2) & 1);
+            if (!lattice_.inside(i, j, k))
+              continue;
+            const std::size_t cell = lattice_.index(i, j, k);
+            if (!stiffness.cell_codes()[cell])
+              continue;
+            const auto &c = stiffness.cell_tangential(cell);
+            for (int d = 0; d < nd; ++d)
+              {
+                if (c[d] == 0)
+                  continue;
+                const auto &m = CellTerms::unit_directions()[d];
+                double Mn[3];
+                for (int r = 0; r < 3; ++r)
+                  Mn[r] = M[r][0] * m[0] + M[r][1] * m[1] + M[r][2] * m[2];
+                const double nMn = m[0] * Mn[0] + m[1] * Mn[1] + m[2] * Mn[2];
+                K += c[d] * (Mn[0] * Mn[0] + Mn[1] * Mn[1] + Mn[2] * Mn[2] - nMn * nMn) / 8;
+              }
+          }
+      }
+    modulus = K / (3 * volume); // the continuum's N : C : N is 3 mu
+    return q;
+  }
+
+  std::vector<double> SpherePlasticity::lattice_von_mises(const std::vector<double> &conjugate,
+                                                          const std::vector<double> &volume,
+                                                          const LatticeStiffness &stiffness,
+                                                          const LatticeState &state) const
+  {
+    std::vector<double> q(lattice_.n_spheres());
+    double N[6], modulus;
+    for (std::size_t s = 0; s < q.size(); ++s)
+      q[s] = lattice_flow(s, conjugate.data(), volume[s], stiffness, state.plastic_strain.data(), N, modulus);
+    return q;
+  }
+
+  std::size_t SpherePlasticity::return_on_lattice_stress(const std::vector<double> &conjugate,
+                                                         const std::vector<double> &volume,
+                                                         const LatticeStiffness &stiffness,
+                                                         const LatticeState &from, LatticeState &to,
+                                                         double tolerance) const
+  {
+    if (stiffness.model() != StiffnessModel::objective)
+      throw std::invalid_argument("SpherePlasticity: the return on the lattice's stress needs objective springs");
+    const std::size_t n = lattice_.n_spheres();
+    to.plastic_strain = from.plastic_strain;
+    to.equivalent_plastic_strain = from.equivalent_plastic_strain;
+    const double *P = from.plastic_strain.data();
+    std::size_t n_flowing = 0;
+#pragma omp parallel for schedule(static) reduction(+ : n_flowing)
+    for (std::size_t s = 0; s < n; ++s)
+      {
+        double N[6], modulus;
+        const double q = lattice_flow(s, conjugate.data(), volume[s], stiffness, P, N, modulus);
+        const double alpha = from.equivalent_plastic_strain[s];
+        if (q <= (1 + tolerance) * law_.yield_stress(alpha) || !(modulus > 0))
+          continue; // within the yield surface, or no spring resists the flow
+        const double d_gamma = law_.plastic_multiplier(q, alpha, modulus);
+        J2ReturnMapping::Symmetric p;
+        for (int c = 0; c < 6; ++c)
+          p[c] = P[6 * s + c] + d_gamma * N[c];
+        make_isochoric(p);
+        for (int c = 0; c < 6; ++c)
+          to.plastic_strain[6 * s + c] = p[c];
+        to.equivalent_plastic_strain[s] = alpha + d_gamma;
         ++n_flowing;
       }
     return n_flowing;

@@ -22,6 +22,7 @@
 #pragma once
 
 #include "dsem/base/VectorField.h"
+#include "dsem/bonds/LatticeStiffness.h"
 #include "dsem/lattice/CubicLattice.h"
 #include "dsem/model/Material.h"
 #include "dsem/plasticity/J2ReturnMapping.h"
@@ -58,6 +59,26 @@ namespace dsem
     // Return mapping of every sphere from the committed state; writes the plastic strains of
     // the trial state and returns the number of spheres that flowed.
     std::size_t return_map(const VectorField &u, const LatticeState &committed, LatticeState &trial) const;
+    // The return on the lattice's own stress (DsemSettings::J2Stress::lattice). conjugate: V_s
+    // sigma_s of every sphere, its lattice stress conjugate to its plastic strain times its owned
+    // volume (InternalForce's plastic_conjugate at u and the plastic state `from`). Where the von
+    // Mises stress of sigma_s exceeds the flow stress, the sphere flows along its deviator, so
+    // that sigma_s : de_p = d_gamma q > 0: every flow releases lattice energy to first order, and
+    // the stress its springs carry (whose volume average is the body's stress, so that limit loads
+    // follow) is bounded by the flow stress in every sphere class and boundary rule. The
+    // multiplier d_gamma = (q - flow) / (3 mu_s + H) uses the sphere's own stiffness along the
+    // flow direction N, 3 mu_s = N : K : N / V_s, K of its bonds (and tangential cell terms) as if
+    // its neighbours flowed alike: exact under uniform flow, short of the yield surface where a
+    // sphere flows alone (the caller repeats the return until no sphere exceeds its flow stress
+    // by more than `tolerance`), so that the flow does not overshoot and store energy. The fitted
+    // strain and the free faces play no part. to: from with the flow added. Returns the number
+    // of spheres that flowed.
+    std::size_t return_on_lattice_stress(const std::vector<double> &conjugate, const std::vector<double> &volume,
+                                         const LatticeStiffness &stiffness, const LatticeState &from, LatticeState &to,
+                                         double tolerance = 0.0) const;
+    // The von Mises stress of sigma_s of every sphere (0 where it has no volume).
+    std::vector<double> lattice_von_mises(const std::vector<double> &conjugate, const std::vector<double> &volume,
+                                          const LatticeStiffness &stiffness, const LatticeState &state) const;
     // Takes back the flow of every sphere whose flow would raise the lattice energy to first
     // order (sigma_lat : de_p < 0). conjugate: -dW/de_p of the lattice at u and the committed
     // plastic strains (6 per sphere). Returns the number of spheres still flowing.
@@ -69,6 +90,10 @@ namespace dsem
 
   private:
     void update_free_axes();
+    // The von Mises stress of sphere s's lattice stress, its flow direction N (3/2 s / q, tensor
+    // components) and its modulus mu_s along N (0 when no spring resists the flow).
+    double lattice_flow(std::size_t s, const double *conjugate, double volume, const LatticeStiffness &stiffness,
+                        const double *P, double N[6], double &modulus) const;
 
     const CubicLattice &lattice_;
     J2ReturnMapping law_;

@@ -24,6 +24,13 @@ namespace dsem
     dynamic_relaxation // explicit steps with Cundall or adaptive damping until the residual is small
   };
 
+  // Which stress a j2 sphere's return maps to the yield surface (SpherePlasticity).
+  enum class J2Stress
+  {
+    fitted_strain, // C : (E - e_p), E the Green-Lagrange strain of the least-squares fit
+    lattice        // -(1/V) dW/de_p, what the lattice's bonds and cells carry at the sphere
+  };
+
   struct DsemSettings
   {
     GeometryConvention convention = GeometryConvention::centres;
@@ -36,6 +43,14 @@ namespace dsem
     // Off by default: it removes a spurious bending hardening, but three layers then carry too
     // little plastic moment (docs/dsem.md, "Free faces").
     bool free_face_plane_stress = false;
+    // j2: the stress that yields. fitted_strain (the default) reproduces the continuum J2 model
+    // exactly under homogeneous strain; lattice bounds what the springs carry, so that every
+    // flow releases lattice energy (docs/dsem.md, "Return on the lattice's stress").
+    J2Stress j2_stress = J2Stress::fitted_strain;
+    // lattice: the return is repeated until no sphere's von Mises stress exceeds its flow stress
+    // by more than this (relative), at most max_passes force evaluations.
+    double j2_lattice_tolerance = 1e-3;
+    unsigned int j2_lattice_max_passes = 20;
 
     Damping damping = Damping::none;
     double rayleigh_alpha = 0.0, rayleigh_beta = 0.0;

@@ -56,7 +56,9 @@ namespace dsem
     f.precision(17);
     f << "lattice " << n[0] << "x" << n[1] << "x" << n[2] << " L " << s.lattice().spacing() << " convention "
       << name_of(d.convention) << " model " << name_of(d.stiffness_model) << " rule " << name_of(d.boundary_rule)
-      << " eta " << d.closure_eta << " free faces " << d.free_face_plane_stress << "; E " << m.material.young_modulus << " nu " << m.material.poisson_ratio << " rho "
+      << " eta " << d.closure_eta << " free faces " << d.free_face_plane_stress
+      << (d.j2_stress == J2Stress::lattice ? " j2 on lattice stress" : "") << "; E " << m.material.young_modulus
+      << " nu " << m.material.poisson_ratio << " rho "
       << m.material.density << " plasticity " << int(m.material.plasticity) << " sigma_y " << m.material.yield_stress
       << " H " << m.material.hardening_modulus
       << (m.material.saturation_stress > 0 ? " saturation " + std::to_string(m.material.saturation_stress) : std::string())
@@ -265,6 +267,8 @@ namespace dsem
         summary["j2_returns"] = {{"flowing", integrator.n_flowing_returns()},
                                  {"refused", integrator.n_refused_returns()},
                                  {"refused_fraction", flowing > 0 ? double(integrator.n_refused_returns()) / flowing : 0.0}};
+        if (s.settings().j2_stress == J2Stress::lattice)
+          summary["j2_returns"]["passes"] = integrator.n_return_passes(); // force evaluations after the first
       }
     // The steps this process ran (a restart runs from the checkpoint's step on).
     const double steps_run = double(n_steps - (first_step - 1));

@@ -50,6 +50,23 @@ namespace dsem
                                              InternalForce::Features{model_.material.plasticity, settings_.fracture()});
     if (model_.material.plasticity == PlasticityModel::j2)
       plasticity_ = std::make_unique<SpherePlasticity>(*lattice_, model_.material);
+    if (plasticity_ && settings_.j2_stress == J2Stress::lattice)
+      {
+        if (settings_.stiffness_model != StiffnessModel::objective)
+          throw InputError("DSEM/j2 stress", "lattice", "fitted strain with the classic stiffness model (the return on "
+                                                        "the lattice's stress needs objective springs)");
+        if (model_.analysis.type != Analysis::Type::dynamic)
+          throw InputError("DSEM/j2 stress", "lattice",
+                           "fitted strain for a static analysis (the return on the lattice's stress is for "
+                           "explicit dynamics: static Newton does not converge with it, docs/dsem.md)");
+        if (!(settings_.j2_lattice_tolerance > 0))
+          throw InputError("DSEM/j2 lattice tolerance", text(settings_.j2_lattice_tolerance), "> 0");
+        if (settings_.j2_lattice_max_passes < 1)
+          throw InputError("DSEM/j2 lattice max passes", "0", ">= 1");
+        if (settings_.free_face_plane_stress)
+          throw InputError("DSEM/free face plane stress", "true",
+                           "false with DSEM/j2 stress = lattice (the free faces act on the fitted strain)");
+      }
     if (settings_.contact)
       contact_ = std::make_unique<PenaltyContact>(*lattice_, settings_.contact_stiffness_factor * k.kn_edge,
                                                   settings_.contact_skin * lattice_->spacing(),
@@ -310,6 +327,20 @@ namespace dsem
     return c;
   }
 
+  double DsemSystem::plastic_power(const std::vector<double> &conjugate, const LatticeState &committed,
+                                   const LatticeState &trial) const
+  {
+    double work = 0;
+    for (std::size_t s = 0; s < n_spheres(); ++s)
+      {
+        double dp[6];
+        for (int c = 0; c < 6; ++c)
+          dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c];
+        work += J2ReturnMapping::contract(&conjugate[6 * s], dp);
+      }
+    return work;
+  }
+
   DsemSystem::ForceResult DsemSystem::internal_forces(const VectorField &u, VectorField &f, const LatticeState &committed,
                                                       LatticeState &trial,
                                                       std::vector<std::pair<std::size_t, int>> *candidates,
@@ -323,7 +354,49 @@ namespace dsem
         std::vector<std::pair<std::size_t, int>> ignored;
         std::vector<std::pair<std::size_t, int>> *wanted =
           settings_.fracture() ? (candidates ? candidates : &ignored) : nullptr;
-        if (plasticity_)
+        if (plasticity_ && settings_.j2_stress == J2Stress::lattice)
+          {
+            // j2 on the lattice's stress: the lattice at the committed plastic strains gives the
+            // forces and each sphere's conjugate stress. Where spheres flow, the lattice at the
+            // returned strains gives the forces and conjugates again, and the return is repeated
+            // from there (a sphere that flows alone undershoots: SpherePlasticity) until no
+            // sphere exceeds its flow stress by more than j2_lattice_tolerance. The plastic work
+            // is the energy released at this u. Every flow releases energy to first order:
+            // nothing to refuse.
+            std::vector<double> conjugate(6 * n_spheres(), 0.0);
+            InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
+            c.plastic_conjugate = conjugate.data();
+            const double before = force_->compute(u, f, c);
+            r.strain_energy = before;
+            std::size_t n_flowing = plasticity_->return_on_lattice_stress(conjugate, volume_, *stiffness_, committed, trial);
+            r.n_flowing_returns = n_flowing;
+            LatticeState next;
+            for (unsigned int pass = 1; n_flowing > 0; ++pass)
+              {
+                if (wanted)
+                  wanted->clear();
+                std::fill(conjugate.begin(), conjugate.end(), 0.0);
+                InternalForce::Context t = context(committed, trial, wanted);
+                t.plastic_conjugate = conjugate.data();
+                r.strain_energy = force_->compute(u, f, t);
+                r.n_return_passes = pass;
+                if (pass == settings_.j2_lattice_max_passes)
+                  break;
+                n_flowing = plasticity_->return_on_lattice_stress(conjugate, volume_, *stiffness_, trial, next,
+                                                                  settings_.j2_lattice_tolerance);
+                if (n_flowing > 0)
+                  std::swap(trial.plastic_strain, next.plastic_strain),
+                    std::swap(trial.equivalent_plastic_strain, next.equivalent_plastic_strain);
+              }
+            if (r.n_return_passes > 0)
+              {
+                r.plastic_work = before - r.strain_energy;
+                if (with_final_stress_work)
+                  r.plastic_work_at_final_stress = plastic_power(conjugate, committed, trial);
+              }
+            trial.plastic_work = committed.plastic_work + r.plastic_work;
+          }
+        else if (plasticity_)
           {
             // j2: the continuum return first; if no sphere flows, one evaluation. Otherwise the
             // lattice at the committed plastic strains gives the stress conjugate to each
@@ -359,13 +432,7 @@ namespace dsem
                     r.strain_energy = force_->compute(u, f, t);
                     r.plastic_work = before - r.strain_energy;
                     if (with_final_stress_work)
-                      for (std::size_t s = 0; s < n_spheres(); ++s)
-                        {
-                          double dp[6];
-                          for (int c = 0; c < 6; ++c)
-                            dp[c] = trial.plastic_strain[6 * s + c] - committed.plastic_strain[6 * s + c];
-                          r.plastic_work_at_final_stress += J2ReturnMapping::contract(&conjugate[6 * s], dp);
-                        }
+                      r.plastic_work_at_final_stress = plastic_power(conjugate, committed, trial);
                   }
               }
             trial.plastic_work = committed.plastic_work + r.plastic_work;

@@ -84,6 +84,7 @@ namespace dsem
       // j2: spheres whose return flowed in this evaluation, and those of them whose flow the
       // energy check took back (they stay elastic for the step).
       std::size_t n_flowing_returns = 0, n_refused_returns = 0;
+      unsigned int n_return_passes = 0; // j2 on the lattice's stress: force evaluations after the first
       PenaltyContact::Statistics contact;
     };
     // with_final_stress_work: also compute plastic_work_at_final_stress (j2: one more
@@ -160,6 +161,9 @@ namespace dsem
     void build_masses();
     void build_constraints();
     void build_loads();
+    // sum over spheres of conjugate : (trial - committed plastic strain).
+    double plastic_power(const std::vector<double> &conjugate, const LatticeState &committed,
+                         const LatticeState &trial) const;
 
     struct PressureSet
     {

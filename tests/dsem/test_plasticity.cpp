@@ -1,10 +1,12 @@
 // Plasticity of the lattice: the J2 radial return on known trial states, the sphere strain fit at
 // surfaces, the sphere return (uniform strain: the continuum return at every sphere; flow that
-// would raise the lattice energy is refused), the homogeneous uniaxial path of a j2 block
-// against the analytic elastic-plastic curves (loading, unloading, residual strain, plastic
+// would raise the lattice energy is refused), the return on the lattice's own stress (uniform
+// strain; the springs of an explicit hinge bounded by the flow stress), the homogeneous uniaxial
+// path of a j2 block against the analytic elastic-plastic curves (loading, unloading, residual strain, plastic
 // incompressibility), the energy balance of an explicit hinge, and the spring model's initial
 // slope and yield point against its calibration.
 #include "DsemTestSupport.h"
+#include "dsem/bonds/InternalForce.h"
 #include "dsem/integrators/ExplicitIntegrator.h"
 #include "dsem/plasticity/J2ReturnMapping.h"
 #include "dsem/solvers/StaticNewtonSolver.h"
@@ -14,6 +16,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -510,5 +513,150 @@ TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
                   worst);
       EXPECT_GT(integrator.plastic_work(), 0.2 * e.external_work);
       EXPECT_LT(worst, 5e-3);
+    }
+}
+
+namespace
+{
+  // Von Mises stress over the flow stress of every sphere, on the lattice's own stress conjugate to
+  // its plastic strain (what DSEM/j2 stress = lattice returns) at u and `state`.
+  std::vector<double> lattice_stress_over_flow_stress(const DsemSystem &system, const VectorField &u,
+                                                      const LatticeState &state)
+  {
+    const std::size_t n = system.n_spheres();
+    std::vector<double> conjugate(6 * n, 0.0);
+    InternalForce::Context c;
+    c.committed = &state;
+    c.trial = const_cast<LatticeState *>(&state);
+    c.plastic_conjugate = conjugate.data();
+    VectorField f(n);
+    system.internal_force().compute(u, f, c);
+    const SpherePlasticity &plasticity = *system.sphere_plasticity();
+    std::vector<double> ratio = plasticity.lattice_von_mises(conjugate, system.volume(), system.stiffness(), state);
+    for (std::size_t s = 0; s < n; ++s)
+      ratio[s] /= plasticity.law().yield_stress(state.equivalent_plastic_strain[s]);
+    return ratio;
+  }
+} // namespace
+
+TEST(SpherePlasticity, LatticeStressReturnIsTheContinuumReturnUnderUniformStrain)
+{
+  // DSEM/j2 stress = lattice on a cell-rule block under a uniform strain beyond yield. Inside and
+  // on the faces the springs carry the continuum's deviatoric stress, so the first return on the
+  // lattice's stress gives those spheres the continuum radial return's plastic strain (the
+  // multiplier is exact under uniform flow). Edge and corner spheres carry another stress (each
+  // bond's share goes half to each end): they flow otherwise, and the passes that follow settle
+  // every sphere on its yield surface; the plastic work booked is the lattice energy released.
+  const double L = 1e-3, E = 200e9, nu = 0.3, strain = 1e-6;
+  Model m = dsem_test::box_model({{5, 4, 3}}, L, E, nu);
+  m.material.plasticity = PlasticityModel::j2;
+  m.material.yield_stress = 1.5 * E * strain / 4;
+  m.material.hardening_modulus = 0.05 * E;
+  m.analysis.type = Analysis::Type::dynamic;
+  const dsem_test::Matrix3 G{{{strain, 0.4 * strain, 0}, {0.4 * strain, -0.3 * strain, 0.2 * strain}, {0, 0.2 * strain, 0.5 * strain}}};
+  const Sym e{{G[0][0], G[1][1], G[2][2], G[1][2], G[0][2], G[0][1]}};
+  for (const unsigned int max_passes : {1u, 200u})
+    {
+      DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+      settings.j2_stress = J2Stress::lattice;
+      settings.j2_lattice_tolerance = 1e-9;
+      settings.j2_lattice_max_passes = max_passes;
+      DsemSystem system(m, settings);
+      const VectorField u = dsem_test::affine_displacement(system.lattice(), G);
+      const LatticeState committed = system.initial_state();
+      LatticeState trial = committed;
+      VectorField f(system.n_spheres());
+      const DsemSystem::ForceResult r = system.internal_forces(u, f, committed, trial);
+      const J2ReturnMapping &law = system.sphere_plasticity()->law();
+      Sym p_expected, sigma;
+      double alpha_expected = 0;
+      ASSERT_GT(law.update(e, Sym{}, 0.0, p_expected, alpha_expected, sigma), 0.0);
+      EXPECT_EQ(r.n_flowing_returns, system.n_spheres());
+      EXPECT_EQ(r.n_refused_returns, 0u);
+      double edge_low = 1e300, edge_high = 0;
+      for (std::size_t s = 0; s < system.n_spheres(); ++s)
+        {
+          const int sphere_class = static_cast<int>(system.lattice().sphere_class(s));
+          const double ratio = trial.equivalent_plastic_strain[s] / alpha_expected;
+          if (sphere_class >= 2)
+            edge_low = std::min(edge_low, ratio), edge_high = std::max(edge_high, ratio);
+          else if (max_passes == 1)
+            {
+              for (int c = 0; c < 6; ++c)
+                EXPECT_NEAR(trial.plastic_strain[6 * s + c], p_expected[c], 1e-5 * alpha_expected)
+                  << "sphere " << s << " (" << sphere_class << ") component " << c;
+              EXPECT_NEAR(ratio, 1.0, 1e-5) << s;
+            }
+        }
+      std::printf("lattice-stress return, uniform strain, at most %u passes: %u passes; edge and corner spheres' "
+                  "plastic strain %.3f-%.3f x the continuum's\n",
+                  max_passes, r.n_return_passes, edge_low, edge_high);
+      const double before = energy_at(m, settings, u, committed);
+      EXPECT_GT(r.plastic_work, 0.0);
+      EXPECT_NEAR(r.plastic_work, before - r.strain_energy, 1e-12 * before);
+      if (max_passes > 1)
+        {
+          EXPECT_LT(r.n_return_passes, max_passes);
+          for (double ratio : lattice_stress_over_flow_stress(system, u, trial))
+            EXPECT_LT(ratio, 1 + 1e-6);
+        }
+    }
+}
+TEST(J2Plasticity, LatticeStressReturnBoundsTheSpringsOfAnExplicitHinge)
+{
+  // The explicit j2 cantilever hinge of ExplicitBendingHingeClosesTheEnergyBalance with the
+  // uniform rule, whose face and edge springs are stiffer than the continuum: with the fitted
+  // strain the lattice's stress runs far above the flow stress (measured 3.12 x at the worst
+  // sphere, 9% of the flowing returns refused); with the return on the lattice's stress no
+  // sphere is above it by more than the pass tolerance (1.0009 x measured), none is refused, and
+  // the energy balance closes (1.4e-3).
+  for (const J2Stress mode : {J2Stress::fitted_strain, J2Stress::lattice})
+    {
+      const double L = 1e-3;
+      Model m = dsem_test::box_model({{40, 4, 3}}, L, 200e9, 0.3);
+      m.material.plasticity = PlasticityModel::j2;
+      m.material.yield_stress = 250e6;
+      m.material.hardening_modulus = 2e9;
+      m.analysis.type = Analysis::Type::dynamic;
+      Constraint root;
+      root.region = Region::parse("x-");
+      root.type = Constraint::Type::fixed;
+      root.components = {{true, true, true}};
+      m.constraints.push_back(root);
+      Constraint tip;
+      tip.region = Region::parse("x+");
+      tip.type = Constraint::Type::displacement;
+      tip.components = {{false, false, true}};
+      tip.value[2].function = [](double t) { return -2.0 * t; };
+      m.constraints.push_back(tip);
+      DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::uniform, L);
+      settings.j2_stress = mode;
+      DsemSystem system(m, settings);
+      ExplicitIntegrator integrator(system, 0.9 * system.time_step_bound(), Damping::none);
+      integrator.initialize(0.0);
+      double worst = 0;
+      while (integrator.time() < 1e-3)
+        {
+          integrator.step();
+          worst = std::max(worst, std::abs(integrator.energies().relative_balance_error()));
+        }
+      const std::vector<double> ratio =
+        lattice_stress_over_flow_stress(system, integrator.displacement(), integrator.state());
+      const double highest = *std::max_element(ratio.begin(), ratio.end());
+      const EnergyBalance &e = integrator.energies();
+      std::printf("j2 hinge, uniform rule, %s: lattice stress / flow stress at most %.4f, plastic work %.4g J "
+                  "of %.4g J, worst balance error %.2e, %zu flowing returns, %zu refused, %zu extra passes\n",
+                  mode == J2Stress::lattice ? "lattice stress" : "fitted strain", highest, integrator.plastic_work(),
+                  e.external_work, worst, integrator.n_flowing_returns(), integrator.n_refused_returns(),
+                  integrator.n_return_passes());
+      EXPECT_GT(integrator.plastic_work(), 0.2 * e.external_work);
+      EXPECT_LT(worst, 5e-3);
+      if (mode == J2Stress::lattice)
+        {
+          EXPECT_LT(highest, 1.005);
+          EXPECT_EQ(integrator.n_refused_returns(), 0u);
+        }
+      else
+        EXPECT_GT(highest, 1.2); // the excess the lattice-stress return removes
     }
 }

@@ -147,6 +147,7 @@ TEST(DsemRuns, BadDsemInputExitsWith2NamingTheParameter)
   const fs::path out = fresh("bad");
   const std::string block = scene_path("block_tension.prm");
   const std::string vibration = scene_path("cantilever_vibration.prm");
+  const std::string strip = scene_path("strip_dynamic_buckling.prm");
   struct Case
   {
     std::string scene, override_, parameter;
@@ -177,6 +178,11 @@ TEST(DsemRuns, BadDsemInputExitsWith2NamingTheParameter)
     {block, "Geometry/voids = box(0.01, 0.01, -1, 0.02, 0.02, 1)\" --set \"DSEM/boundary rule = calibrated",
      "DSEM/boundary rule"},
     {scene_path("fem_cantilever.prm"), "Geometry/voids = box(-1, -1, -1, 1, 1, 1)", "Geometry/voids"}, // FEM
+    // The return on the lattice's stress: explicit dynamics, objective springs, no free faces.
+    {strip, "DSEM/j2 stress = lattice\" --set \"Analysis/type = static", "DSEM/j2 stress"},
+    {strip, "DSEM/j2 stress = lattice\" --set \"DSEM/free face plane stress = true", "DSEM/free face plane stress"},
+    {strip, "DSEM/j2 stress = lattice\" --set \"DSEM/j2 lattice tolerance = 0", "DSEM/j2 lattice tolerance"},
+    {strip, "DSEM/j2 stress = elastic", "DSEM/j2 stress"},
   };
   for (const Case &c : cases)
     {
