@@ -660,3 +660,57 @@ TEST(J2Plasticity, LatticeStressReturnBoundsTheSpringsOfAnExplicitHinge)
         EXPECT_GT(highest, 1.2); // the excess the lattice-stress return removes
     }
 }
+
+TEST(SpherePlasticity, LatticeStressReturnIsTheSameOnOneAndTwoThreads)
+{
+  // The return on the lattice's stress runs sphere by sphere on the threads, pass after pass, on
+  // conjugates from the row kernel, whose slabs (and so the order of its sums at their borders)
+  // follow the number of threads: the flows and passes must be the same, the forces and plastic
+  // strains the same to round-off. Random displacements of a 9 x 7 x 4 block, some spheres flowing.
+  const double L = 1e-3;
+  Model m = dsem_test::box_model({{9, 7, 4}}, L, 200e9, 0.3);
+  m.material.plasticity = PlasticityModel::j2;
+  m.material.yield_stress = 250e6;
+  m.material.hardening_modulus = 2e9;
+  m.analysis.type = Analysis::Type::dynamic;
+  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::seed, L);
+  settings.j2_stress = J2Stress::lattice;
+  const DsemSystem system(m, settings);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> displacement(-1.5e-6, 1.5e-6);
+  VectorField u(system.n_spheres());
+  for (int d = 0; d < 3; ++d)
+    for (double &v : u.component(d))
+      v = displacement(random);
+  const LatticeState committed = system.initial_state();
+  LatticeState trial[2];
+  VectorField f[2];
+  DsemSystem::ForceResult r[2];
+  for (int threads : {1, 2})
+    {
+      omp_set_num_threads(threads);
+      trial[threads - 1] = committed;
+      f[threads - 1] = VectorField(system.n_spheres());
+      r[threads - 1] = system.internal_forces(u, f[threads - 1], committed, trial[threads - 1]);
+    }
+  omp_set_num_threads(1);
+  std::printf("lattice-stress return on 1 and 2 threads: %zu of %zu spheres flowing, %u passes\n",
+              r[0].n_flowing_returns, system.n_spheres(), r[0].n_return_passes);
+  EXPECT_GT(r[0].n_flowing_returns, 0u);
+  EXPECT_LT(r[0].n_flowing_returns, system.n_spheres());
+  EXPECT_GT(r[0].n_return_passes, 1u);
+  EXPECT_EQ(r[0].n_flowing_returns, r[1].n_flowing_returns);
+  EXPECT_EQ(r[0].n_return_passes, r[1].n_return_passes);
+  EXPECT_NEAR(r[0].strain_energy, r[1].strain_energy, 1e-12 * r[0].strain_energy);
+  const double alpha_scale = *std::max_element(trial[0].equivalent_plastic_strain.begin(),
+                                               trial[0].equivalent_plastic_strain.end());
+  for (std::size_t k = 0; k < trial[0].plastic_strain.size(); ++k)
+    ASSERT_NEAR(trial[0].plastic_strain[k], trial[1].plastic_strain[k], 1e-9 * alpha_scale) << k;
+  double force_scale = 0;
+  for (int d = 0; d < 3; ++d)
+    for (double v : f[0].component(d))
+      force_scale = std::max(force_scale, std::abs(v));
+  for (int d = 0; d < 3; ++d)
+    for (std::size_t s = 0; s < system.n_spheres(); ++s)
+      ASSERT_NEAR(f[0].component(d)[s], f[1].component(d)[s], 1e-9 * force_scale) << s;
+}
