@@ -147,6 +147,8 @@ namespace dsem
         n_flowing_returns_ += r.n_flowing_returns;
         n_refused_returns_ += r.n_refused_returns;
         n_return_passes_ += r.n_return_passes;
+        n_halved_passes_ += r.n_halved_passes;
+        n_dropped_passes_ += r.n_dropped_passes;
       }
     energies_.strain = r.strain_energy;
     contact_ = r.contact;

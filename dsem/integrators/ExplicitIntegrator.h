@@ -60,6 +60,8 @@ namespace dsem
     std::size_t n_refused_returns() const { return n_refused_returns_; }
     // j2 on the lattice's stress: force evaluations after the first, summed over the steps.
     std::size_t n_return_passes() const { return n_return_passes_; }
+    std::size_t n_halved_passes() const { return n_halved_passes_; }
+    std::size_t n_dropped_passes() const { return n_dropped_passes_; }
 
     // Everything the integrator carries from step to step (for checkpoints): restoring it into an
     // integrator of the same system reproduces the run bitwise.
@@ -122,5 +124,6 @@ namespace dsem
     PenaltyContact::Statistics contact_;
     double max_overlap_ = 0;
     std::size_t n_flowing_returns_ = 0, n_refused_returns_ = 0, n_return_passes_ = 0;
+    std::size_t n_halved_passes_ = 0, n_dropped_passes_ = 0;
   };
 } // namespace dsem

@@ -433,17 +433,30 @@ namespace dsem
     modulus = 0;
     if (lattice_.is_empty_site(s) || !(volume > 0))
       return 0;
-    J2ReturnMapping::Symmetric dev;
+    // The stress that flows: the conjugate less its pressure. At a plastic strain p the pressure
+    // of the lattice's conjugate (Lagrangian) lies along C_p^-1, C_p = I + 2 p, not along I: its
+    // projection onto the plastic strains that keep the volume to first order (C_p^-1 : dp = 0,
+    // det C_p stays 1) is the deviator in that metric. Flowing along it releases energy,
+    // conjugate : dp = |projection|^2 >= 0, and leaves make_isochoric only a second-order
+    // correction. (The plain deviator is isochoric only at p = 0; its first-order volume
+    // change, taken back by make_isochoric along I, worked against the springs' pressure and
+    // created energy in the tube's hinges at plastic strains near 1.) At p = 0 both are the
+    // deviator, and q its von Mises stress.
+    const double *p = P + 6 * s;
+    Eigen::Matrix3d Cp;
+    Cp << 1 + 2 * p[0], 2 * p[5], 2 * p[4], 2 * p[5], 1 + 2 * p[1], 2 * p[3], 2 * p[4], 2 * p[3], 1 + 2 * p[2];
+    const Eigen::Matrix3d Ci = Cp.inverse();
+    const double inverse[6] = {Ci(0, 0), Ci(1, 1), Ci(2, 2), Ci(1, 2), Ci(0, 2), Ci(0, 1)};
+    const double *t = conjugate + 6 * s;
+    const double along = J2ReturnMapping::contract(inverse, t) / J2ReturnMapping::contract(inverse, inverse);
+    double D[6];
     for (int c = 0; c < 6; ++c)
-      dev[c] = conjugate[6 * s + c];
-    const double mean = J2ReturnMapping::trace(dev) / 3;
-    for (int c = 0; c < 3; ++c)
-      dev[c] -= mean;
-    const double q = std::sqrt(1.5 * J2ReturnMapping::contract(dev, dev)) / volume;
+      D[c] = t[c] - along * inverse[c];
+    const double q = std::sqrt(1.5 * J2ReturnMapping::contract(D, D)) / volume;
     if (!(q > 0))
       return 0;
     for (int c = 0; c < 6; ++c)
-      N[c] = 1.5 * dev[c] / (q * volume);
+      N[c] = 1.5 * D[c] / (q * volume);
     // N : K : N. A bond of rest length l_p = sqrt(l0^2 + 2 X . p_bar X) (InternalForce) whose two
     // spheres flow by d_gamma N loses the elastic elongation d_gamma X . N X / l_p, and the
     // conjugate of each sphere falls by kn (X . N X)^2 / (2 l_p^2) per unit d_gamma.

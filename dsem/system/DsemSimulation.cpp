@@ -268,7 +268,13 @@ namespace dsem
                                  {"refused", integrator.n_refused_returns()},
                                  {"refused_fraction", flowing > 0 ? double(integrator.n_refused_returns()) / flowing : 0.0}};
         if (s.settings().j2_stress == J2Stress::lattice)
-          summary["j2_returns"]["passes"] = integrator.n_return_passes(); // force evaluations after the first
+          {
+            // Force evaluations after the first, and passes halved or dropped because they raised
+            // the lattice energy (DsemSystem::internal_forces).
+            summary["j2_returns"]["passes"] = integrator.n_return_passes();
+            summary["j2_returns"]["halved_passes"] = integrator.n_halved_passes();
+            summary["j2_returns"]["dropped_passes"] = integrator.n_dropped_passes();
+          }
       }
     // The steps this process ran (a restart runs from the checkpoint's step on).
     const double steps_run = double(n_steps - (first_step - 1));

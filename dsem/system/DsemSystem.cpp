@@ -360,9 +360,11 @@ namespace dsem
             // forces and each sphere's conjugate stress. Where spheres flow, the lattice at the
             // returned strains gives the forces and conjugates again, and the return is repeated
             // from there (a sphere that flows alone undershoots: SpherePlasticity) until no
-            // sphere exceeds its flow stress by more than j2_lattice_tolerance. The plastic work
-            // is the energy released at this u. Every flow releases energy to first order:
-            // nothing to refuse.
+            // sphere exceeds its flow stress by more than j2_lattice_tolerance. Every flow releases
+            // energy to first order; a pass that raised the lattice energy all the same (second-
+            // order terms at large plastic strain, the isochoric correction) is halved until it
+            // does not, or dropped. The plastic work is the energy released at this u, never
+            // negative.
             std::vector<double> conjugate(6 * n_spheres(), 0.0);
             InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
             c.plastic_conjugate = conjugate.data();
@@ -370,23 +372,52 @@ namespace dsem
             r.strain_energy = before;
             std::size_t n_flowing = plasticity_->return_on_lattice_stress(conjugate, volume_, *stiffness_, committed, trial);
             r.n_flowing_returns = n_flowing;
+            const LatticeState *from = &committed; // the state the latest pass flowed from
+            double energy_from = before;
             LatticeState next;
+            auto evaluate = [&]() {
+              if (wanted)
+                wanted->clear();
+              std::fill(conjugate.begin(), conjugate.end(), 0.0);
+              InternalForce::Context t = context(committed, trial, wanted);
+              t.plastic_conjugate = conjugate.data();
+              ++r.n_return_passes;
+              return force_->compute(u, f, t);
+            };
+            auto raised = [&](double energy) { return energy > energy_from + 1e-12 * std::abs(energy_from); };
             for (unsigned int pass = 1; n_flowing > 0; ++pass)
               {
-                if (wanted)
-                  wanted->clear();
-                std::fill(conjugate.begin(), conjugate.end(), 0.0);
-                InternalForce::Context t = context(committed, trial, wanted);
-                t.plastic_conjugate = conjugate.data();
-                r.strain_energy = force_->compute(u, f, t);
-                r.n_return_passes = pass;
+                double energy = evaluate();
+                for (int halving = 0; raised(energy) && halving < 8; ++halving)
+                  {
+                    for (std::size_t k = 0; k < trial.plastic_strain.size(); ++k)
+                      trial.plastic_strain[k] = 0.5 * (from->plastic_strain[k] + trial.plastic_strain[k]);
+                    for (std::size_t k = 0; k < trial.equivalent_plastic_strain.size(); ++k)
+                      trial.equivalent_plastic_strain[k] =
+                        0.5 * (from->equivalent_plastic_strain[k] + trial.equivalent_plastic_strain[k]);
+                    energy = evaluate();
+                    ++r.n_halved_passes;
+                  }
+                if (raised(energy))
+                  {
+                    trial.plastic_strain = from->plastic_strain;
+                    trial.equivalent_plastic_strain = from->equivalent_plastic_strain;
+                    energy = evaluate();
+                    ++r.n_dropped_passes;
+                    r.strain_energy = energy;
+                    break;
+                  }
+                r.strain_energy = energy_from = energy;
                 if (pass == settings_.j2_lattice_max_passes)
                   break;
                 n_flowing = plasticity_->return_on_lattice_stress(conjugate, volume_, *stiffness_, trial, next,
                                                                   settings_.j2_lattice_tolerance);
                 if (n_flowing > 0)
-                  std::swap(trial.plastic_strain, next.plastic_strain),
+                  {
+                    std::swap(trial.plastic_strain, next.plastic_strain);
                     std::swap(trial.equivalent_plastic_strain, next.equivalent_plastic_strain);
+                    from = &next;
+                  }
               }
             if (r.n_return_passes > 0)
               {

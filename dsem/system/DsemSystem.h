@@ -84,7 +84,9 @@ namespace dsem
       // j2: spheres whose return flowed in this evaluation, and those of them whose flow the
       // energy check took back (they stay elastic for the step).
       std::size_t n_flowing_returns = 0, n_refused_returns = 0;
-      unsigned int n_return_passes = 0; // j2 on the lattice's stress: force evaluations after the first
+      // j2 on the lattice's stress: force evaluations after the first, passes halved because they
+      // raised the lattice energy (one more evaluation each) and passes dropped for it.
+      unsigned int n_return_passes = 0, n_halved_passes = 0, n_dropped_passes = 0;
       PenaltyContact::Statistics contact;
     };
     // with_final_stress_work: also compute plastic_work_at_final_stress (j2: one more

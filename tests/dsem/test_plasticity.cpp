@@ -12,6 +12,7 @@
 #include "dsem/solvers/StaticNewtonSolver.h"
 #include "dsem/system/DsemSystem.h"
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <omp.h>
@@ -713,4 +714,72 @@ TEST(SpherePlasticity, LatticeStressReturnIsTheSameOnOneAndTwoThreads)
   for (int d = 0; d < 3; ++d)
     for (std::size_t s = 0; s < system.n_spheres(); ++s)
       ASSERT_NEAR(f[0].component(d)[s], f[1].component(d)[s], 1e-9 * force_scale) << s;
+}
+
+TEST(SpherePlasticity, LatticeStressReturnAtLargePlasticStrainKeepsTheVolumeAndReleasesEnergy)
+{
+  // Spheres already stretched plastically by 40% along x (an isochoric Green-Lagrange strain,
+  // det(I + 2 p) = 1). At such a p the lattice's (Lagrangian) pressure lies along C_p^-1, and
+  // the flow must keep the volume: taking the plain deviator's volume change back along I had
+  // worked against the pressure and raised the lattice energy in the tube's hinges. Under a
+  // 2 GPa pressure alone no sphere flows; with a shear beyond yield added every sphere flows,
+  // keeps det(I + 2 p) = 1 and releases energy, conjugate : dp > 0.
+  const double L = 1e-3;
+  Model m = dsem_test::box_model({{5, 4, 3}}, L, 200e9, 0.3);
+  m.material.plasticity = PlasticityModel::j2;
+  m.material.yield_stress = 250e6;
+  m.analysis.type = Analysis::Type::dynamic;
+  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+  settings.j2_stress = J2Stress::lattice;
+  const DsemSystem system(m, settings);
+  const std::size_t n = system.n_spheres();
+  const double stretch = 1.4;
+  LatticeState from = system.initial_state();
+  const Eigen::Matrix3d C_p = Eigen::Vector3d(stretch * stretch, 1 / stretch, 1 / stretch).asDiagonal();
+  const Eigen::Matrix3d C_inverse = C_p.inverse();
+  for (std::size_t s = 0; s < n; ++s)
+    {
+      double *p = &from.plastic_strain[6 * s];
+      p[0] = 0.5 * (C_p(0, 0) - 1), p[1] = p[2] = 0.5 * (C_p(1, 1) - 1);
+      from.equivalent_plastic_strain[s] = std::log(stretch);
+    }
+  for (const bool with_shear : {false, true})
+    {
+      std::vector<double> conjugate(6 * n);
+      for (std::size_t s = 0; s < n; ++s)
+        {
+          const double sigma[6] = {-2e9 * C_inverse(0, 0), -2e9 * C_inverse(1, 1), -2e9 * C_inverse(2, 2),
+                                   with_shear ? 150e6 : 0.0, 0, with_shear ? 200e6 : 0.0}; // shear: von Mises 433 MPa
+          for (int c = 0; c < 6; ++c)
+            conjugate[6 * s + c] = sigma[c] * system.volume()[s];
+        }
+      LatticeState to;
+      const std::size_t n_flowing =
+        system.sphere_plasticity()->return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, to);
+      if (!with_shear)
+        {
+          EXPECT_EQ(n_flowing, 0u) << "a pressure made spheres flow";
+          continue;
+        }
+      EXPECT_EQ(n_flowing, n);
+      double least = 1e300;
+      for (std::size_t s = 0; s < n; ++s)
+        {
+          double dp[6];
+          for (int c = 0; c < 6; ++c)
+            dp[c] = to.plastic_strain[6 * s + c] - from.plastic_strain[6 * s + c];
+          const double *p = &to.plastic_strain[6 * s];
+          const Eigen::Matrix3d C = (Eigen::Matrix3d() << 1 + 2 * p[0], 2 * p[5], 2 * p[4], 2 * p[5], 1 + 2 * p[1],
+                                     2 * p[3], 2 * p[4], 2 * p[3], 1 + 2 * p[2])
+                                      .finished();
+          EXPECT_NEAR(C.determinant(), 1.0, 1e-12) << s;
+          const double release = J2ReturnMapping::contract(&conjugate[6 * s], dp);
+          const double d_alpha = to.equivalent_plastic_strain[s] - from.equivalent_plastic_strain[s];
+          EXPECT_GT(d_alpha, 0.0) << s;
+          least = std::min(least, release / (433e6 * system.volume()[s] * d_alpha));
+          EXPECT_GT(release, 0.0) << s;
+        }
+      std::printf("large plastic strain under 2 GPa pressure and shear: least conjugate : dp / (q V d_alpha) = %.4f\n",
+                  least);
+    }
 }
