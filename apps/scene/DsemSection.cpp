@@ -50,7 +50,7 @@ namespace dsemfem
                         "C : (E - e_p), E the Green-Lagrange strain of a least-squares fit of the sphere's\n"
                         "neighbourhood (exactly the continuum J2 model under homogeneous strain). lattice: the\n"
                         "stress the lattice's springs carry at the sphere, -(1/V) dW/de_p; the sphere flows\n"
-                        "along its deviator, so every flow releases lattice energy (none is refused) and no\n"
+                        "along its deviator (in the plastic metric), so every flow releases lattice energy (none is refused) and no\n"
                         "sphere's springs stay above the flow stress, also on faces and edges where the fit is\n"
                         "one-sided (objective stiffness model only; free face plane stress must be false;\n"
                         "docs/dsem.md, 'Return on the lattice's stress'). Explicit dynamics only.");

@@ -62,8 +62,8 @@ namespace dsem
     // The return on the lattice's own stress (DsemSettings::J2Stress::lattice). conjugate: V_s
     // sigma_s of every sphere, its lattice stress conjugate to its plastic strain times its owned
     // volume (InternalForce's plastic_conjugate at u and the plastic state `from`). Where the von
-    // Mises stress of sigma_s exceeds the flow stress, the sphere flows along its deviator, so
-    // that sigma_s : de_p = d_gamma q > 0: every flow releases lattice energy to first order, and
+    // Mises stress of sigma_s exceeds the flow stress, the sphere flows along its deviator (in the
+    // plastic metric: lattice_flow), so that sigma_s : de_p = d_gamma q > 0: every flow releases lattice energy to first order, and
     // the stress its springs carry (whose volume average is the body's stress, so that limit loads
     // follow) is bounded by the flow stress in every sphere class and boundary rule. The
     // multiplier d_gamma = (q - flow) / (3 mu_s + H) uses the sphere's own stiffness along the
