@@ -471,6 +471,31 @@ TEST(SpherePlasticity, FlowThatWouldRaiseTheLatticeEnergyIsRefused)
     }
 }
 
+namespace
+{
+  // A j2 cantilever of 40 x 4 x 3 spheres (spacing L), root clamped, tip driven in -z at 2 m/s.
+  Model explicit_hinge_model(double L)
+  {
+    Model m = dsem_test::box_model({{40, 4, 3}}, L, 200e9, 0.3);
+    m.material.plasticity = PlasticityModel::j2;
+    m.material.yield_stress = 250e6;
+    m.material.hardening_modulus = 2e9;
+    m.analysis.type = Analysis::Type::dynamic;
+    Constraint root;
+    root.region = Region::parse("x-");
+    root.type = Constraint::Type::fixed;
+    root.components = {{true, true, true}};
+    m.constraints.push_back(root);
+    Constraint tip;
+    tip.region = Region::parse("x+");
+    tip.type = Constraint::Type::displacement;
+    tip.components = {{false, false, true}};
+    tip.value[2].function = [](double t) { return -2.0 * t; };
+    m.constraints.push_back(tip);
+    return m;
+  }
+} // namespace
+
 TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
 {
   // A j2 cantilever (40 x 4 x 3 spheres, L = 1 mm) whose tip is driven sideways until a plastic
@@ -482,22 +507,7 @@ TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
   for (const BoundaryRule rule : {BoundaryRule::uniform, BoundaryRule::calibrated})
     {
       const double L = 1e-3;
-      Model m = dsem_test::box_model({{40, 4, 3}}, L, 200e9, 0.3);
-      m.material.plasticity = PlasticityModel::j2;
-      m.material.yield_stress = 250e6;
-      m.material.hardening_modulus = 2e9;
-      m.analysis.type = Analysis::Type::dynamic;
-      Constraint root;
-      root.region = Region::parse("x-");
-      root.type = Constraint::Type::fixed;
-      root.components = {{true, true, true}};
-      m.constraints.push_back(root);
-      Constraint tip;
-      tip.region = Region::parse("x+");
-      tip.type = Constraint::Type::displacement;
-      tip.components = {{false, false, true}};
-      tip.value[2].function = [](double t) { return -2.0 * t; }; // 2 m/s
-      m.constraints.push_back(tip);
+      const Model m = explicit_hinge_model(L);
       DsemSettings settings = dsem_test::settings(StiffnessModel::objective, rule, L);
       DsemSystem system(m, settings);
       ExplicitIntegrator integrator(system, 0.9 * system.time_step_bound(), Damping::none);
@@ -614,22 +624,7 @@ TEST(J2Plasticity, LatticeStressReturnBoundsTheSpringsOfAnExplicitHinge)
   for (const J2Stress mode : {J2Stress::fitted_strain, J2Stress::lattice})
     {
       const double L = 1e-3;
-      Model m = dsem_test::box_model({{40, 4, 3}}, L, 200e9, 0.3);
-      m.material.plasticity = PlasticityModel::j2;
-      m.material.yield_stress = 250e6;
-      m.material.hardening_modulus = 2e9;
-      m.analysis.type = Analysis::Type::dynamic;
-      Constraint root;
-      root.region = Region::parse("x-");
-      root.type = Constraint::Type::fixed;
-      root.components = {{true, true, true}};
-      m.constraints.push_back(root);
-      Constraint tip;
-      tip.region = Region::parse("x+");
-      tip.type = Constraint::Type::displacement;
-      tip.components = {{false, false, true}};
-      tip.value[2].function = [](double t) { return -2.0 * t; };
-      m.constraints.push_back(tip);
+      const Model m = explicit_hinge_model(L);
       DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::uniform, L);
       settings.j2_stress = mode;
       DsemSystem system(m, settings);
