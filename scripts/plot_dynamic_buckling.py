@@ -144,7 +144,7 @@ def main(out):
 
     squash = report["squash_load"]
     fem = report.get("fem_buckling", {}).get("critical_load")
-    lines = ["# Dynamic buckling of a plate strip (DSEM)", "",
+    lines = ["# Dynamic buckling (DSEM)", "",
              f"Scene: `{report['scene']}` — {report['title']}.", "",
              f"Squash load σ_y A = {squash / 1e3:.2f} kN (σ_y = {report['yield_stress'] / 1e6:.0f} MPa, "
              f"A = {1e6 * report['cross_section_area']:.1f} mm²)."]
@@ -178,12 +178,20 @@ def main(out):
             lines += ["", f"{r['rule']}: contact in {r['history_rows_with_contact']} of {r['history_rows']} history "
                       f"rows from t = {1e3 * r['first_contact_time']:.3f} ms, at most {r['max_contacts']:.0f} pairs, "
                       f"largest overlap {100 * r['max_overlap_over_radius']:.2f}% of r."]
-    lines += ["", "## Peaks", "", "| rule | peak | time [ms] | shortening [mm] | load [kN] | unsmoothed max [kN] |",
-              "|---|---|---|---|---|---|"]
+    lines += ["", "## Peaks", "", "Contact pairs and overlap: the largest over the history rows within the smoothing "
+              "window around the peak.", "",
+              "| rule | peak | time [ms] | shortening [mm] | load [kN] | unsmoothed max [kN] | contact pairs | "
+              "overlap / r |", "|---|---|---|---|---|---|---|---|"]
     for r in report["runs"]:
         for k, q in enumerate(r["peaks"]):
             lines.append(f"| {r['rule']} | {k + 1} | {1e3 * q['time']:.3f} | {1e3 * q['shortening']:.3f} | "
-                         f"{q['load'] / 1e3:.2f} | {q['raw_load'] / 1e3:.2f} |")
+                         f"{q['load'] / 1e3:.2f} | {q['raw_load'] / 1e3:.2f} | {q.get('contacts', 0):.0f} | "
+                         f"{q.get('overlap_over_radius', 0):.4f} |")
+    for r in report["runs"]:
+        if "n_peaks_with_contact" in r:
+            lines += ["", f"{r['rule']}: {r['n_peaks_with_contact']} of {r['n_peaks']} peaks carried with self-contact "
+                      f"active; decreasing among them: {'yes' if r['peaks_with_contact_decreasing'] else 'no'} "
+                      "(at least two needed)."]
     lines += ["", "![load against shortening](load_shortening.png)", "",
               "![deflection and shortening against time](displacement_time.png)", ""]
     for name, times in shapes:

@@ -388,23 +388,33 @@ namespace dsemfem
     const double drop = options_.peak_drop * max_of(smooth);
     const std::vector<LoadPeaks::Peak> peaks =
       drop > 0 ? finder.find(options_.smoothing_window, drop) : std::vector<LoadPeaks::Peak>{};
+    const double radius = run.figures.at("radius").get<double>();
+    const auto &contacts = column(h, "contacts", file);
+    const auto &overlap = column(h, "max_contact_overlap", file);
+    // Whether self-contact is active while a peak is carried: the contact pairs and the largest
+    // overlap of the history rows within the smoothing window around it.
     nlohmann::json peak_json = nlohmann::json::array();
+    std::vector<LoadPeaks::Peak> contact_peaks;
     for (std::size_t k = 0; k < peaks.size(); ++k)
       {
         const LoadPeaks::Peak &p = peaks[k];
         const double over_fem = fem_load > 0 ? p.load / fem_load : 0.0;
+        const double pairs = finder.largest_around(contacts, p, options_.smoothing_window);
+        const double overlap_over_r = finder.largest_around(overlap, p, options_.smoothing_window) / radius;
+        if (pairs > 0)
+          contact_peaks.push_back(p);
         peak_json.push_back({{"time", p.time},
                              {"shortening", p.displacement},
                              {"load", p.load},
                              {"raw_load", p.raw_load},
                              {"load_over_squash", p.load / squash_load},
-                             {"load_over_fem_buckling", over_fem}});
+                             {"load_over_fem_buckling", over_fem},
+                             {"contacts", pairs},
+                             {"overlap_over_radius", overlap_over_r}});
         peaks_csv << run.rule << "," << k + 1 << "," << p.time << "," << p.displacement << "," << p.load << ","
-                  << p.raw_load << "," << p.load / squash_load << "," << over_fem << "\n";
+                  << p.raw_load << "," << p.load / squash_load << "," << over_fem << "," << pairs << ","
+                  << overlap_over_r << "\n";
       }
-    const double radius = run.figures.at("radius").get<double>();
-    const auto &contacts = column(h, "contacts", file);
-    const auto &overlap = column(h, "max_contact_overlap", file);
     std::size_t rows_in_contact = 0;
     double first_contact_time = std::nan("");
     for (std::size_t i = 0; i < contacts.size(); ++i)
@@ -430,6 +440,8 @@ namespace dsemfem
               {"peaks", peak_json},
               {"n_peaks", peaks.size()},
               {"peaks_decreasing", LoadPeaks::decreasing(peaks)},
+              {"n_peaks_with_contact", contact_peaks.size()},
+              {"peaks_with_contact_decreasing", contact_peaks.size() >= 2 && LoadPeaks::decreasing(contact_peaks)},
               {"max_contacts", max_of(contacts)},
               {"history_rows_with_contact", rows_in_contact},
               {"first_contact_time", json_number(first_contact_time)},
@@ -513,7 +525,8 @@ namespace dsemfem
 
     std::ostringstream peaks_csv;
     peaks_csv.precision(17);
-    peaks_csv << "rule,peak,time,shortening,load,raw_load,load_over_squash,load_over_fem_buckling\n";
+    peaks_csv << "rule,peak,time,shortening,load,raw_load,load_over_squash,load_over_fem_buckling,contacts,"
+                 "overlap_over_radius\n";
     nlohmann::json runs = nlohmann::json::array();
     if (existing_.empty())
       for (const std::string &rule : options_.rules)

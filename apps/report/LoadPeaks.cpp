@@ -72,10 +72,7 @@ namespace dsemfem
                 peak.time = time_[extreme];
                 peak.displacement = displacement_[extreme];
                 peak.load = p[extreme];
-                peak.raw_load = load_[extreme];
-                for (std::size_t j = 0; j < load_.size(); ++j)
-                  if (std::abs(time_[j] - time_[extreme]) <= 0.5 * window)
-                    peak.raw_load = std::max(peak.raw_load, load_[j]);
+                peak.raw_load = largest_around(load_, peak, window);
                 peaks.push_back(peak);
                 rising = false, armed = false;
                 extreme = i, minimum = p[i];
@@ -90,6 +87,17 @@ namespace dsemfem
           }
       }
     return peaks;
+  }
+
+  double LoadPeaks::largest_around(const std::vector<double> &column, const Peak &peak, double window) const
+  {
+    if (column.size() != time_.size() || peak.index >= column.size())
+      throw std::invalid_argument("LoadPeaks: a column of another length than the history");
+    double largest = column[peak.index];
+    for (std::size_t j = 0; j < column.size(); ++j)
+      if (std::abs(time_[j] - peak.time) <= 0.5 * window)
+        largest = std::max(largest, column[j]);
+    return largest;
   }
 
   bool LoadPeaks::decreasing(const std::vector<Peak> &peaks)

@@ -32,6 +32,10 @@ namespace dsemfem
     // Peaks of the smoothed load in time order. drop > 0 [load units].
     std::vector<Peak> find(double window, double drop) const;
 
+    // The largest value of `column` (one per history row) over the rows within window/2 of the
+    // peak's time, its own row included: e.g. the contact pairs or overlap while a peak is carried.
+    double largest_around(const std::vector<double> &column, const Peak &peak, double window) const;
+
     // Whether every peak after the first is lower than the one before it.
     static bool decreasing(const std::vector<Peak> &peaks);
 

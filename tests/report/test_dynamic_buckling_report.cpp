@@ -55,6 +55,11 @@ TEST(DynamicBucklingReport, FirstPeakBetweenSquashAndBucklingLoadThenLowerPeaks)
   // Buckled: the centre deflects by several thicknesses by the end.
   EXPECT_GT(run["max_deflection"].get<double>(), 2 * 0.002);
   EXPECT_LT(run["max_overlap_over_radius"].get<double>(), 0.05);
+  // No fold closes within 3.2 mm: no peak is carried with self-contact.
+  for (const auto &peak : run["peaks"])
+    EXPECT_EQ(peak["contacts"].get<double>(), 0.0);
+  EXPECT_EQ(run["n_peaks_with_contact"].get<int>(), 0);
+  EXPECT_FALSE(run["peaks_with_contact_decreasing"].get<bool>());
   EXPECT_LT(run["balance_error_max"].get<double>(), 1e-2);
   // The energy check takes back few j2 returns (2.6% measured on 2026-12-22; with the free-face
   // plane stress on this calibrated strip 27%, and the balance then fails, docs/dsem.md).

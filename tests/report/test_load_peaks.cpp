@@ -107,3 +107,34 @@ TEST(LoadPeaks, RefusesMismatchedOrUnorderedHistories)
   const dsemfem::LoadPeaks finder({0, 1}, {0, 1}, {0, 1});
   EXPECT_THROW(finder.find(0.0, 0.0), std::invalid_argument);
 }
+
+TEST(LoadPeaks, ContactAroundAPeakIsTheLargestWithinItsWindow)
+{
+  // The ten decaying peaks (near t = 0.24 + k); a contact count that is 0 before t = 5 and the
+  // row's index from there on (rising, so the window's last row holds the largest).
+  const Signal s(0.0);
+  std::vector<double> pairs(s.t.size());
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    pairs[i] = s.t[i] >= 5.0 ? double(i) : 0.0;
+  const dsemfem::LoadPeaks finder(s.t, s.u, s.p);
+  const double window = 0.0205; // 10 rows of 1e-3 on either side of a peak
+  const auto peaks = finder.find(window, 0.5);
+  ASSERT_EQ(peaks.size(), 10u);
+  int with_contact = 0;
+  for (std::size_t k = 0; k < peaks.size(); ++k)
+    {
+      const double around = finder.largest_around(pairs, peaks[k], window);
+      if (peaks[k].time < 5.0)
+        EXPECT_EQ(around, 0.0) << k;
+      else
+        EXPECT_EQ(around, double(peaks[k].index + 10)) << k;
+      with_contact += around > 0;
+    }
+  EXPECT_EQ(with_contact, 5);
+  // A count that falls: the window's first row holds the largest.
+  std::vector<double> falling(s.t.size());
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    falling[i] = double(s.t.size() - i);
+  EXPECT_EQ(finder.largest_around(falling, peaks[3], window), double(s.t.size() - (peaks[3].index - 10)));
+  EXPECT_THROW(finder.largest_around({1.0, 2.0}, peaks[0], window), std::invalid_argument);
+}
