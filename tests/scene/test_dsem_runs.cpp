@@ -292,11 +292,16 @@ TEST(DsemRuns, TubeSceneHasSpheresOnlyInItsWallsAndCrushesStably)
   // The progressive-buckling tube at L = 2 mm (2 sites through each wall), through its dent
   // (0.2 ms) into the platen's start (0.25 ms on): only the wall spheres exist (count, mass = rho
   // x the walls' volume, fields), the dent is plastic, and the run is stable with contact on.
+  // These coarser walls need a harder push than the scene's 6 kN for a plastic dent (measured
+  // with the lattice-stress return: 6 kN 3.6 um, 10 kN 0.29 mm, 14 kN 3.0 mm).
   const fs::path out = fresh("tube");
+  const std::string push = "if(t < 2e-4, 1e4*sin(pi*t/2e-4), 0)";
   const auto r = run_dsemfem("run " + scene_path("tube_progressive_buckling.prm") + " --quiet --out " + out.string() +
                              " --set 'DSEM/sphere radius = 1e-3' --set 'Analysis/end time = 3e-4'"
                              " --set 'Output/field times = 2.5e-4' --set 'Output/field outputs = 1'"
-                             " --set 'Output/history outputs = 20'");
+                             " --set 'Output/history outputs = 20'"
+                             " --set 'Loads/forces = box(0.085, 0.01, 0.0395, 0.095, 0.03, 0.0405) : 0, 0, -" +
+                             push + "; box(0.085, 0.01, -0.0005, 0.095, 0.03, 0.0005) : 0, 0, " + push + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json s = read_json(out / "summary.json");
   // 51 x 21 x 21 sites; the bore's 17 x 17 per x plane are empty.
@@ -307,8 +312,11 @@ TEST(DsemRuns, TubeSceneHasSpheresOnlyInItsWallsAndCrushesStably)
   EXPECT_NEAR(s["dsem"]["total_mass"].get<double>(), 7850 * walls_volume, 1e-12 * 7850 * walls_volume);
   EXPECT_LT(s["energies"]["balance_error_max"].get<double>(), 1e-2);
   EXPECT_GT(std::abs(s["reactions"]["platen"][0].get<double>()), 0.0);
-  // The dent stays (plastic), pressed into the bore from the z+ wall.
+  // The dent stays (plastic), pressed into the bore from the z+ wall, and not through it.
   EXPECT_LT(s["probes"]["dent"][2].get<double>(), -1e-4);
+  EXPECT_GT(s["probes"]["dent"][2].get<double>(), -2e-3);
+  // The scene returns j2 on the lattice's stress: nothing is refused.
+  EXPECT_EQ(s["j2_returns"]["refused"].get<double>(), 0.0);
   EXPECT_GT(s["energies"]["plastic_work"].get<double>(), 0.0);
   std::ifstream xdmf(out / "fields.xdmf");
   const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
