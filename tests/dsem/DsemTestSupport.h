@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <random>
 
 namespace dsem_test
 {
@@ -46,6 +47,18 @@ namespace dsem_test
                    G[2][0] * d[0] + G[2][1] * d[1] + G[2][2] * d[2]}});
       }
     return u;
+  }
+
+  // Every component uniform in [-amplitude, amplitude], from a generator seeded with seed.
+  inline dsem::VectorField random_field(std::size_t n, double amplitude, unsigned int seed)
+  {
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> value(-amplitude, amplitude);
+    dsem::VectorField f(n);
+    for (int d = 0; d < 3; ++d)
+      for (double &v : f.component(d))
+        v = value(random);
+    return f;
   }
 
   // Rotation by angle about a unit axis (Rodrigues).

@@ -64,16 +64,7 @@ namespace
     });
   }
 
-  VectorField random_field(std::size_t n, double amplitude, unsigned seed)
-  {
-    std::mt19937 random(seed);
-    std::uniform_real_distribution<double> u(-amplitude, amplitude);
-    VectorField f(n);
-    for (int d = 0; d < 3; ++d)
-      for (double &v : f.component(d))
-        v = u(random);
-    return f;
-  }
+  using dsem_test::random_field;
 } // namespace
 
 TEST(StiffnessCalibration, ReproducesIsotropicConstants)

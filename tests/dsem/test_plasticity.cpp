@@ -328,21 +328,6 @@ TEST(SpherePlasticity, SurfaceSpheresGetTheBendingStrainAtTheirCentre)
       }
 }
 
-namespace
-{
-  // Every displacement component uniform in [-amplitude, amplitude], from a seeded generator.
-  VectorField random_displacement(std::size_t n, double amplitude, unsigned int seed)
-  {
-    std::mt19937 random(seed);
-    std::uniform_real_distribution<double> displacement(-amplitude, amplitude);
-    VectorField u(n);
-    for (int d = 0; d < 3; ++d)
-      for (double &v : u.component(d))
-        v = displacement(random);
-    return u;
-  }
-} // namespace
-
 TEST(SpherePlasticity, StrainsAndReturnAreTheSameOnOneAndTwoThreads)
 {
   // The strain fit and the return run on the threads in rows and spheres; their results must not
@@ -357,7 +342,7 @@ TEST(SpherePlasticity, StrainsAndReturnAreTheSameOnOneAndTwoThreads)
   material.yield_stress = 250e6;
   material.hardening_modulus = 2e9;
   const SpherePlasticity plasticity(lattice, material);
-  const VectorField u = random_displacement(lattice.n_spheres(), 5e-6, 5);
+  const VectorField u = dsem_test::random_field(lattice.n_spheres(), 5e-6, 5);
   LatticeState committed;
   plasticity.initialize(committed);
   std::vector<double> strain[2];
@@ -682,7 +667,7 @@ TEST(SpherePlasticity, LatticeStressReturnIsTheSameOnOneAndTwoThreads)
   DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::seed, L);
   settings.j2_stress = J2Stress::lattice;
   const DsemSystem system(m, settings);
-  const VectorField u = random_displacement(system.n_spheres(), 1.5e-6, 7);
+  const VectorField u = dsem_test::random_field(system.n_spheres(), 1.5e-6, 7);
   const LatticeState committed = system.initial_state();
   LatticeState trial[2];
   VectorField f[2];
