@@ -107,24 +107,42 @@ def plot_displacements(out, report, histories):
 
 
 def plot_shapes(out, run, n_shapes=6):
-    """Side views (x-z) of the deformed strip at the snapshots spread over the run."""
+    """Side views (x-z) of the deformed specimen at the snapshots spread over the run."""
     shots = run_snapshots(out, run)
     if len(shots) > n_shapes:
         pick = np.unique(np.linspace(0, len(shots) - 1, n_shapes).round().astype(int))
         shots = [shots[i] for i in pick]
-    # Each view its own x range: a crushed strip is a fraction of its length wide.
-    fig, axes = plt.subplots(len(shots), 1, figsize=(8, 1.9 * len(shots)), squeeze=False)
-    for ax, (time, file, pos, eps) in zip(axes[:, 0], shots):
+    views = []
+    for time, file, pos, eps in shots:
         with h5py.File(file, "r") as f:
             x = f[pos][()]
             c = f[eps][()] if eps else np.zeros(len(x))
-        sc = ax.scatter(1e3 * x[:, 0], 1e3 * x[:, 2], c=c, s=1.5, cmap="viridis", vmin=0,
+        views.append((time, 1e3 * x[:, 0], 1e3 * x[:, 2], c))
+    # A strip's side view is a long band: one per row, each with its own x range (a crushed strip
+    # is a fraction of its length wide). A tube's is about as tall as long: two per row on common
+    # axes, so that it is neither a narrow column nor dwarfed by white space.
+    x_lo, x_hi = min(v[1].min() for v in views), max(v[1].max() for v in views)
+    z_lo, z_hi = min(v[2].min() for v in views), max(v[2].max() for v in views)
+    aspect = (z_hi - z_lo) / max(x_hi - x_lo, 1e-9)
+    n_cols = 1 if aspect < 0.3 or len(views) == 1 else 2
+    n_rows = -(-len(views) // n_cols)
+    height = 1.9 if n_cols == 1 else 0.9 + 3.3 * aspect
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(8, n_rows * height), squeeze=False)
+    for ax, (time, x, z, c) in zip(axes.flat, views):
+        sc = ax.scatter(x, z, c=c, s=1.5 if n_cols == 1 else 0.8, cmap="viridis", vmin=0,
                         vmax=max(1e-3, float(c.max())))
+        if n_cols > 1:
+            ax.set_xlim(x_lo - 1, x_hi + 1)
+            ax.set_ylim(z_lo - 1, z_hi + 1)
         ax.set_aspect("equal")
         ax.set_ylabel("z [mm]")
         ax.set_title(f"t = {1e3 * time:.3f} ms", fontsize=8, loc="left")
-        fig.colorbar(sc, ax=ax, fraction=0.03, pad=0.01, label="eq. plastic strain")
-    axes[-1, 0].set_xlabel("x [mm]")
+        fig.colorbar(sc, ax=ax, fraction=0.03 if n_cols == 1 else 0.04, pad=0.01,
+                     label="eq. plastic strain")
+    for ax in list(axes.flat)[len(views):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("x [mm]")
     fig.suptitle(f"Deformed shapes, side view, {run['rule']} rule", fontsize=10)
     fig.tight_layout()
     name = f"shapes_{run['rule']}.png"
