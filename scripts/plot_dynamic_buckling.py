@@ -141,8 +141,8 @@ def plot_shapes(out, run, n_shapes=6):
                      label="eq. plastic strain")
     for ax in list(axes.flat)[len(views):]:
         ax.set_visible(False)
-    for ax in axes[-1]:
-        ax.set_xlabel("x [mm]")
+    for column in range(n_cols):  # under each column's lowest view (the last row may be short)
+        axes[(len(views) - 1 - column) // n_cols, column].set_xlabel("x [mm]")
     fig.suptitle(f"Deformed shapes, side view, {run['rule']} rule", fontsize=10)
     fig.tight_layout()
     name = f"shapes_{run['rule']}.png"
