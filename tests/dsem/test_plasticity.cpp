@@ -21,7 +21,6 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <random>
 #include <stdexcept>
 
 using namespace dsem;
