@@ -192,6 +192,10 @@ def main(out):
             for g in r["segments"]:
                 wall = "stopped (not known)" if g["wall_s"] is None else f"{g['wall_s']:.0f}"
                 lines.append(f"| `{g['folder']}` | {1e3 * g['first_time']:.3f} | {1e3 * g['last_time']:.3f} | {wall} |")
+        if not r.get("last_folder_completed", True):
+            why = f" (it failed: {r['last_folder_failure']})" if "last_folder_failure" in r else " (stopped by hand)"
+            lines += ["", f"**The {r['rule']} run's last folder did not reach its end time{why}: this analysis "
+                      f"ends at t = {1e3 * r['stopped_at_time']:.3f} ms**, its run time and speed are not known."]
         if r["history_rows_with_contact"]:
             lines += ["", f"{r['rule']}: contact in {r['history_rows_with_contact']} of {r['history_rows']} history "
                       f"rows from t = {1e3 * r['first_contact_time']:.3f} ms, at most {r['max_contacts']:.0f} pairs, "

@@ -90,7 +90,8 @@ namespace dsemfem
                     << "linear buckling load (docs/validation.md). Writes report.md, PNG plots, peaks.csv,\n"
                     << "report.json and one run folder per rule into the report folder. With --existing it\n"
                     << "analyses runs made earlier instead (a long crush continued with dsemfem run --restart in\n"
-                    << "several folders is merged into one history).\n\n"
+                    << "several folders is merged into one history; the last folder may be a run stopped before\n"
+                    << "its end time, which the report then says).\n\n"
                     << options << "\n";
           return dsem::exit_success;
         }

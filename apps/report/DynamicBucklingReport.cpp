@@ -3,12 +3,14 @@
 #include "apps/commands/SceneRunner.h"
 #include "apps/report/LoadPeaks.h"
 #include "apps/report/ReportOutput.h"
+#include "apps/scene/DsemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
 #include "dsem/base/RunFailure.h"
 #include "dsem/base/Stopwatch.h"
 #include "dsem/io/AtomicFile.h"
 #include "dsem/io/RunFolder.h"
+#include "dsem/system/DsemSystem.h"
 
 #include <algorithm>
 #include <cmath>
@@ -211,6 +213,23 @@ namespace dsemfem
     return chain;
   }
 
+  nlohmann::json DynamicBucklingReport::stopped_run_summary(const std::filesystem::path &folder)
+  {
+    auto scene = read_scene((folder / "scene.prm").string(), {}, {});
+    const dsem::DsemSystem system(scene->model(), DsemSection::parse(scene->prm()));
+    const History h = read_history(folder / "history.csv");
+    const std::string file = (folder / "history.csv").string();
+    const std::vector<double> &t = column(h, "time", file), &step = column(h, "step", file);
+    const double n_steps = step.back() - step.front();
+    nlohmann::json s{{"dsem", {{"n_spheres", system.lattice().n_occupied_sites()}, {"radius", system.lattice().radius()}}},
+                     {"time_step_used", n_steps > 0 ? nlohmann::json((t.back() - t.front()) / n_steps) : nullptr},
+                     {"sphere_steps_per_second", nullptr}}; // its run time is not known
+    std::ifstream failure(folder / dsem::RunFolder::failure_file);
+    if (std::string line; failure && std::getline(failure, line))
+      s["failure"] = line;
+    return s;
+  }
+
   DynamicBucklingReport::RunData DynamicBucklingReport::read_existing(const Options::ExistingRun &run) const
   {
     if (run.folders.empty())
@@ -241,9 +260,7 @@ namespace dsemfem
                                    "come from it)");
       }
     const std::filesystem::path &last = run.folders.back();
-    if (!dsem::RunFolder::is_completed(last))
-      throw dsem::InputError("--existing", last.string(),
-                             "a completed run as the last folder of a chain (it has no summary.json)");
+    const bool last_completed = dsem::RunFolder::is_completed(last);
 
     RunData data;
     data.rule = run.rule;
@@ -252,8 +269,11 @@ namespace dsemfem
     data.history_file = "history_" + run.rule + ".csv"; // the merged history, written by produce()
     data.fields_folder = path_from(options_.out, last);
 
-    // Figures: the last (completed) run's, the steps, wall times, balance and overlap over all.
-    const nlohmann::json s = nlohmann::json::parse(std::ifstream(last / dsem::RunFolder::summary_file));
+    // Figures: the last run's, the steps, wall times, balance and overlap over all. A last run
+    // stopped before its end time (by hand, or by a failure) has no summary: its lattice is
+    // rebuilt from its scene, its time step read off its history, and the report says so.
+    const nlohmann::json s = last_completed ? nlohmann::json::parse(std::ifstream(last / dsem::RunFolder::summary_file))
+                                            : stopped_run_summary(last);
     double wall = 0, balance = 0, overlap = 0;
     bool all_walls = true;
     nlohmann::json segments = nlohmann::json::array();
@@ -291,7 +311,14 @@ namespace dsemfem
                     {"balance_error_max", balance},
                     {"plastic_work", plastic.back()},
                     {"summary_max_overlap", overlap},
-                    {"segments", segments}};
+                    {"segments", segments},
+                    {"last_folder_completed", last_completed}};
+    if (!last_completed)
+      {
+        data.figures["stopped_at_time"] = chain.folder_times.back()[1];
+        if (s.contains("failure"))
+          data.figures["last_folder_failure"] = s.at("failure");
+      }
     return data;
   }
 

@@ -97,6 +97,10 @@ namespace dsemfem
     RunData run_rule(dsem::RunFolder &folder, const std::string &rule) const;
     // Reads and checks an existing run (throws dsem::InputError).
     RunData read_existing(const Options::ExistingRun &run) const;
+    // What a run folder without summary.json (stopped by hand, or failed) still tells: its
+    // spheres and radius (the lattice rebuilt from its scene.prm), its time step (from its
+    // history), the first line of failure.txt; sphere_steps_per_second null.
+    static nlohmann::json stopped_run_summary(const std::filesystem::path &folder);
     // Peaks, contacts and figures of one run (a report.json "runs" entry); adds its peaks.csv rows.
     nlohmann::json analyse(dsem::RunFolder &folder, const RunData &run, double squash_load, double fem_load,
                            std::ostream &peaks_csv) const;

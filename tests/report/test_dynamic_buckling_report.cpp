@@ -22,6 +22,13 @@ namespace
   using dsemfem_test::temporary_path;
   namespace fs = std::filesystem;
 
+  std::string read_text(const fs::path &file)
+  {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
 } // namespace
 
 TEST(DynamicBucklingReport, FirstPeakBetweenSquashAndBucklingLoadThenLowerPeaks)
@@ -155,7 +162,7 @@ TEST(DynamicBucklingReport, ExistingRestartChainIsAnalysedAsOneRun)
   EXPECT_EQ(chain["folder"].get<std::string>(), fs::relative(second, chain_report).string());
 
   // Bad chains write nothing and exit with 2: the wrong order, another rule, --rules beside it,
-  // the report folder inside a run, a stopped run last.
+  // the report folder inside a run.
   const fs::path bad_out = temporary_path("dynamic_buckling_chain_bad");
   fs::remove_all(bad_out);
   for (const std::string &bad : std::vector<std::string>{
@@ -171,9 +178,28 @@ TEST(DynamicBucklingReport, ExistingRestartChainIsAnalysedAsOneRun)
                        (whole / "report").string());
   EXPECT_EQ(result.exit_code, 2) << result.output;
   EXPECT_FALSE(fs::exists(whole / "report"));
+
+  // A last folder stopped before its end time (no summary.json) is analysed as far as it got, and
+  // the report says so: the same peaks, the lattice and time step without its summary.
+  const fs::path stopped_report = temporary_path("dynamic_buckling_chain_stopped_report");
   fs::rename(second / "summary.json", second / "summary.json.stopped");
-  result = run_dsemfem("report dynamic-buckling --fem off --existing cell=" + first.string() + "," +
-                       second.string() + " --out " + bad_out.string());
-  EXPECT_EQ(result.exit_code, 2) << result.output;
-  EXPECT_FALSE(fs::exists(bad_out));
+  result = run_dsemfem("report dynamic-buckling --fem off --force --existing cell=" + first.string() + "," +
+                       second.string() + " --out " + stopped_report.string());
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const nlohmann::json stopped = read_json(stopped_report / "report.json")["runs"][0];
+  EXPECT_FALSE(stopped["last_folder_completed"].get<bool>());
+  EXPECT_TRUE(chain["last_folder_completed"].get<bool>());
+  EXPECT_EQ(stopped["stopped_at_time"].get<double>(), t_second.back());
+  EXPECT_FALSE(stopped["wall_s_complete"].get<bool>());
+  EXPECT_TRUE(stopped["sphere_steps_per_second"].is_null());
+  EXPECT_EQ(stopped["spheres"], one["spheres"]);
+  EXPECT_EQ(stopped["radius"], one["radius"]);
+  EXPECT_NEAR(stopped["time_step"].get<double>(), chain["time_step"].get<double>(),
+              1e-9 * chain["time_step"].get<double>());
+  ASSERT_EQ(stopped["n_peaks"], chain["n_peaks"]);
+  for (std::size_t k = 0; k < chain["peaks"].size(); ++k)
+    EXPECT_EQ(stopped["peaks"][k]["load"], chain["peaks"][k]["load"]) << k;
+  const std::string stopped_md = read_text(stopped_report / "report.md");
+  EXPECT_NE(stopped_md.find("did not reach its end time (stopped by hand)"), std::string::npos) << stopped_md;
+  EXPECT_EQ(read_text(chain_report / "report.md").find("did not reach its end time"), std::string::npos);
 }
