@@ -137,7 +137,8 @@ def plot_shapes(out, run, n_shapes=6):
         ax.set_aspect("equal")
         ax.set_ylabel("z [mm]")
         ax.set_title(f"t = {1e3 * time:.3f} ms", fontsize=8, loc="left")
-        fig.colorbar(sc, ax=ax, fraction=0.03 if n_cols == 1 else 0.04, pad=0.01,
+        # pad: room for half the last x tick label (it was clipped by the bar).
+        fig.colorbar(sc, ax=ax, fraction=0.03 if n_cols == 1 else 0.04, pad=0.02 if n_cols == 1 else 0.05,
                      label="eq. plastic strain")
     for ax in list(axes.flat)[len(views):]:
         ax.set_visible(False)
@@ -179,10 +180,12 @@ def main(out):
         first = r.get("first_peak_load")
         lines.append(
             f"| {r['rule']} | {r['spheres']} | {r['steps']:.0f} | "
-            + ("" if r.get("wall_s_complete", True) else "≥ ") + f"{r['wall_s']:.0f} | "
+            + (f"{r['wall_s']:.0f}" if r.get("wall_s_complete", True)
+               else f"≥ {r['wall_s']:.0f}" if r["wall_s"] > 0 else "not known") + " | "
             + (f"{first / 1e3:.2f} | {first / squash:.3f} | " if first else "— | — | ")
             + (f"{first / fem:.3f}" if first and fem else "—")
-            + f" | {r['n_peaks']} | {'yes' if r['peaks_decreasing'] else 'no'} | {r['max_contacts']:.0f} | "
+            + f" | {r['n_peaks']} | {('yes' if r['peaks_decreasing'] else 'no') if r['n_peaks'] >= 2 else '—'} | "
+            f"{r['max_contacts']:.0f} | "
             f"{r['max_overlap_over_radius']:.4f} | {r['balance_error_max']:.1e} |")
     for r in report["runs"]:
         if "segments" in r:
@@ -193,7 +196,8 @@ def main(out):
                 wall = "stopped (not known)" if g["wall_s"] is None else f"{g['wall_s']:.0f}"
                 lines.append(f"| `{g['folder']}` | {1e3 * g['first_time']:.3f} | {1e3 * g['last_time']:.3f} | {wall} |")
         if not r.get("last_folder_completed", True):
-            why = f" (it failed: {r['last_folder_failure']})" if "last_folder_failure" in r else " (stopped by hand)"
+            why = (f" (it failed: {r['last_folder_failure']})" if "last_folder_failure" in r
+                   else " (no summary.json: stopped by hand, or still running)")
             lines += ["", f"**The {r['rule']} run's last folder did not reach its end time{why}: this analysis "
                       f"ends at t = {1e3 * r['stopped_at_time']:.3f} ms**, its run time and speed are not known."]
         if r["history_rows_with_contact"]:

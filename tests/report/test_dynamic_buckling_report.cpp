@@ -200,6 +200,6 @@ TEST(DynamicBucklingReport, ExistingRestartChainIsAnalysedAsOneRun)
   for (std::size_t k = 0; k < chain["peaks"].size(); ++k)
     EXPECT_EQ(stopped["peaks"][k]["load"], chain["peaks"][k]["load"]) << k;
   const std::string stopped_md = read_text(stopped_report / "report.md");
-  EXPECT_NE(stopped_md.find("did not reach its end time (stopped by hand)"), std::string::npos) << stopped_md;
+  EXPECT_NE(stopped_md.find("did not reach its end time (no summary.json: stopped by hand, or still running)"), std::string::npos) << stopped_md;
   EXPECT_EQ(read_text(chain_report / "report.md").find("did not reach its end time"), std::string::npos);
 }
