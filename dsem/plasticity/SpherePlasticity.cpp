@@ -426,11 +426,9 @@ namespace dsem
     return n_flowing;
   }
 
-  double SpherePlasticity::lattice_flow(std::size_t s, const double *conjugate, double volume,
-                                        const LatticeStiffness &stiffness, const double *P, double N[6],
-                                        double &modulus) const
+  double SpherePlasticity::lattice_flow(std::size_t s, const double *conjugate, double volume, const double *P,
+                                        double N[6]) const
   {
-    modulus = 0;
     if (lattice_.is_empty_site(s) || !(volume > 0))
       return 0;
     // The stress that flows: the conjugate less its pressure. At a plastic strain p the pressure
@@ -442,21 +440,29 @@ namespace dsem
     // change, taken back by make_isochoric along I, worked against the springs' pressure and
     // created energy in the tube's hinges at plastic strains near 1.) At p = 0 both are the
     // deviator, and q its von Mises stress.
+    // C_p^-1 is the adjugate over det C_p, and the projection (A : t / A : A) A is the same for
+    // any multiple A of C_p^-1: the adjugate serves, without the determinant and the division.
     const double *p = P + 6 * s;
-    Eigen::Matrix3d Cp;
-    Cp << 1 + 2 * p[0], 2 * p[5], 2 * p[4], 2 * p[5], 1 + 2 * p[1], 2 * p[3], 2 * p[4], 2 * p[3], 1 + 2 * p[2];
-    const Eigen::Matrix3d Ci = Cp.inverse();
-    const double inverse[6] = {Ci(0, 0), Ci(1, 1), Ci(2, 2), Ci(1, 2), Ci(0, 2), Ci(0, 1)};
+    const double c00 = 1 + 2 * p[0], c11 = 1 + 2 * p[1], c22 = 1 + 2 * p[2], c12 = 2 * p[3], c02 = 2 * p[4],
+                 c01 = 2 * p[5];
+    const double adjugate[6] = {c11 * c22 - c12 * c12, c00 * c22 - c02 * c02, c00 * c11 - c01 * c01,
+                                c01 * c02 - c00 * c12, c01 * c12 - c11 * c02, c02 * c12 - c22 * c01};
     const double *t = conjugate + 6 * s;
-    const double along = J2ReturnMapping::contract(inverse, t) / J2ReturnMapping::contract(inverse, inverse);
+    const double along = J2ReturnMapping::contract(adjugate, t) / J2ReturnMapping::contract(adjugate, adjugate);
     double D[6];
     for (int c = 0; c < 6; ++c)
-      D[c] = t[c] - along * inverse[c];
+      D[c] = t[c] - along * adjugate[c];
     const double q = std::sqrt(1.5 * J2ReturnMapping::contract(D, D)) / volume;
     if (!(q > 0))
       return 0;
     for (int c = 0; c < 6; ++c)
       N[c] = 1.5 * D[c] / (q * volume);
+    return q;
+  }
+
+  double SpherePlasticity::flow_modulus(std::size_t s, const double N[6], double volume,
+                                        const LatticeStiffness &stiffness, const double *P) const
+  {
     // N : K : N. A bond of rest length l_p = sqrt(l0^2 + 2 X . p_bar X) (InternalForce) whose two
     // spheres flow by d_gamma N loses the elastic elongation d_gamma X . N X / l_p, and the
     // conjugate of each sphere falls by kn (X . N X)^2 / (2 l_p^2) per unit d_gamma.
@@ -512,19 +518,17 @@ namespace dsem
               }
           }
       }
-    modulus = K / (3 * volume); // the continuum's N : C : N is 3 mu
-    return q;
+    return K / (3 * volume); // the continuum's N : C : N is 3 mu
   }
 
   std::vector<double> SpherePlasticity::lattice_von_mises(const std::vector<double> &conjugate,
                                                           const std::vector<double> &volume,
-                                                          const LatticeStiffness &stiffness,
                                                           const LatticeState &state) const
   {
     std::vector<double> q(lattice_.n_spheres());
-    double N[6], modulus;
+    double N[6];
     for (std::size_t s = 0; s < q.size(); ++s)
-      q[s] = lattice_flow(s, conjugate.data(), volume[s], stiffness, state.plastic_strain.data(), N, modulus);
+      q[s] = lattice_flow(s, conjugate.data(), volume[s], state.plastic_strain.data(), N);
     return q;
   }
 
@@ -544,11 +548,16 @@ namespace dsem
 #pragma omp parallel for schedule(static) reduction(+ : n_flowing)
     for (std::size_t s = 0; s < n; ++s)
       {
-        double N[6], modulus;
-        const double q = lattice_flow(s, conjugate.data(), volume[s], stiffness, P, N, modulus);
+        double N[6];
+        const double q = lattice_flow(s, conjugate.data(), volume[s], P, N);
         const double alpha = from.equivalent_plastic_strain[s];
-        if (q <= (1 + tolerance) * law_.yield_stress(alpha) || !(modulus > 0))
-          continue; // within the yield surface, or no spring resists the flow
+        if (q <= (1 + tolerance) * law_.yield_stress(alpha))
+          continue; // within the yield surface
+        // The modulus (a pass over the sphere's bonds) only for the spheres that flow: it was
+        // most of the return's time, and most spheres do not flow.
+        const double modulus = flow_modulus(s, N, volume[s], stiffness, P);
+        if (!(modulus > 0))
+          continue; // no spring resists the flow
         const double d_gamma = law_.plastic_multiplier(q, alpha, modulus);
         J2ReturnMapping::Symmetric p;
         for (int c = 0; c < 6; ++c)

@@ -78,7 +78,7 @@ namespace dsem
                                          double tolerance = 0.0) const;
     // The von Mises stress of sigma_s of every sphere (0 where it has no volume).
     std::vector<double> lattice_von_mises(const std::vector<double> &conjugate, const std::vector<double> &volume,
-                                          const LatticeStiffness &stiffness, const LatticeState &state) const;
+                                          const LatticeState &state) const;
     // Takes back the flow of every sphere whose flow would raise the lattice energy to first
     // order (sigma_lat : de_p < 0). conjugate: -dW/de_p of the lattice at u and the committed
     // plastic strains (6 per sphere). Returns the number of spheres still flowing.
@@ -90,10 +90,13 @@ namespace dsem
 
   private:
     void update_free_axes();
-    // The von Mises stress of sphere s's lattice stress, its flow direction N (3/2 s / q, tensor
-    // components) and its modulus mu_s along N (0 when no spring resists the flow).
-    double lattice_flow(std::size_t s, const double *conjugate, double volume, const LatticeStiffness &stiffness,
-                        const double *P, double N[6], double &modulus) const;
+    // The von Mises stress of sphere s's lattice stress and its flow direction N (3/2 s / q,
+    // tensor components; not set when q = 0).
+    double lattice_flow(std::size_t s, const double *conjugate, double volume, const double *P, double N[6]) const;
+    // Sphere s's modulus mu_s along the flow direction N, N : K : N / (3 V_s) (0 when no spring
+    // resists the flow).
+    double flow_modulus(std::size_t s, const double N[6], double volume, const LatticeStiffness &stiffness,
+                        const double *P) const;
 
     const CubicLattice &lattice_;
     J2ReturnMapping law_;

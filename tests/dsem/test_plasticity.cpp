@@ -537,7 +537,7 @@ namespace
     VectorField f(n);
     system.internal_force().compute(u, f, c);
     const SpherePlasticity &plasticity = *system.sphere_plasticity();
-    std::vector<double> ratio = plasticity.lattice_von_mises(conjugate, system.volume(), system.stiffness(), state);
+    std::vector<double> ratio = plasticity.lattice_von_mises(conjugate, system.volume(), state);
     for (std::size_t s = 0; s < n; ++s)
       ratio[s] /= plasticity.law().yield_stress(state.equivalent_plastic_strain[s]);
     return ratio;
@@ -718,25 +718,42 @@ TEST(SpherePlasticity, LatticeStressReturnAtLargePlasticStrainKeepsTheVolumeAndR
   const DsemSystem system(m, settings);
   const std::size_t n = system.n_spheres();
   const double stretch = 1.4;
-  LatticeState from = system.initial_state();
-  const Eigen::Matrix3d C_p = Eigen::Vector3d(stretch * stretch, 1 / stretch, 1 / stretch).asDiagonal();
-  const Eigen::Matrix3d C_inverse = C_p.inverse();
-  for (std::size_t s = 0; s < n; ++s)
-    {
-      double *p = &from.plastic_strain[6 * s];
-      p[0] = 0.5 * (C_p(0, 0) - 1), p[1] = p[2] = 0.5 * (C_p(1, 1) - 1);
-      from.equivalent_plastic_strain[s] = std::log(stretch);
-    }
+  // The stretch along x, and along a skew axis (C_p with every shear component: the pressure's
+  // direction C_p^-1 then has them too).
+  const Eigen::Matrix3d axial = Eigen::Vector3d(stretch * stretch, 1 / stretch, 1 / stretch).asDiagonal();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (const Eigen::Matrix3d &C_p : {axial, Eigen::Matrix3d(R * axial * R.transpose())})
   for (const bool with_shear : {false, true})
     {
-      std::vector<double> conjugate(6 * n);
+      LatticeState from = system.initial_state();
+      const Eigen::Matrix3d C_inverse = C_p.inverse();
       for (std::size_t s = 0; s < n; ++s)
         {
-          const double sigma[6] = {-2e9 * C_inverse(0, 0), -2e9 * C_inverse(1, 1), -2e9 * C_inverse(2, 2),
-                                   with_shear ? 150e6 : 0.0, 0, with_shear ? 200e6 : 0.0}; // shear: von Mises 433 MPa
-          for (int c = 0; c < 6; ++c)
-            conjugate[6 * s + c] = sigma[c] * system.volume()[s];
+          double *p = &from.plastic_strain[6 * s];
+          p[0] = 0.5 * (C_p(0, 0) - 1), p[1] = 0.5 * (C_p(1, 1) - 1), p[2] = 0.5 * (C_p(2, 2) - 1);
+          p[3] = 0.5 * C_p(1, 2), p[4] = 0.5 * C_p(0, 2), p[5] = 0.5 * C_p(0, 1);
+          from.equivalent_plastic_strain[s] = std::log(stretch);
         }
+      const double sigma[6] = {-2e9 * C_inverse(0, 0), -2e9 * C_inverse(1, 1), -2e9 * C_inverse(2, 2),
+                               -2e9 * C_inverse(1, 2) + (with_shear ? 150e6 : 0.0), -2e9 * C_inverse(0, 2),
+                               -2e9 * C_inverse(0, 1) + (with_shear ? 200e6 : 0.0)};
+      std::vector<double> conjugate(6 * n);
+      for (std::size_t s = 0; s < n; ++s)
+        for (int c = 0; c < 6; ++c)
+          conjugate[6 * s + c] = sigma[c] * system.volume()[s];
+      // The von Mises stress of sigma less its pressure along C_p^-1, computed here apart.
+      const double inverse[6] = {C_inverse(0, 0), C_inverse(1, 1), C_inverse(2, 2),
+                                 C_inverse(1, 2), C_inverse(0, 2), C_inverse(0, 1)};
+      const double along = J2ReturnMapping::contract(inverse, sigma) / J2ReturnMapping::contract(inverse, inverse);
+      double D[6];
+      for (int c = 0; c < 6; ++c)
+        D[c] = sigma[c] - along * inverse[c];
+      const double von_mises = std::sqrt(1.5 * J2ReturnMapping::contract(D, D));
+      const std::vector<double> q = system.sphere_plasticity()->lattice_von_mises(conjugate, system.volume(), from);
+      for (std::size_t s = 0; s < n; ++s)
+        EXPECT_NEAR(q[s], von_mises, 1e-9 * 2e9) << s;
+      if (with_shear)
+        EXPECT_GT(von_mises, 1.5 * 250e6);
       LatticeState to;
       const std::size_t n_flowing =
         system.sphere_plasticity()->return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, to);
@@ -760,7 +777,7 @@ TEST(SpherePlasticity, LatticeStressReturnAtLargePlasticStrainKeepsTheVolumeAndR
           const double release = J2ReturnMapping::contract(&conjugate[6 * s], dp);
           const double d_alpha = to.equivalent_plastic_strain[s] - from.equivalent_plastic_strain[s];
           EXPECT_GT(d_alpha, 0.0) << s;
-          least = std::min(least, release / (433e6 * system.volume()[s] * d_alpha));
+          least = std::min(least, release / (von_mises * system.volume()[s] * d_alpha));
           EXPECT_GT(release, 0.0) << s;
         }
       std::printf("large plastic strain under 2 GPa pressure and shear: least conjugate : dp / (q V d_alpha) = %.4f\n",
