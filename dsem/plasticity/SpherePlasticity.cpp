@@ -553,8 +553,8 @@ namespace dsem
         const double alpha = from.equivalent_plastic_strain[s];
         if (q <= (1 + tolerance) * law_.yield_stress(alpha))
           continue; // within the yield surface
-        // The modulus (a pass over the sphere's bonds) only for the spheres that flow: it was
-        // most of the return's time, and most spheres do not flow.
+        // The modulus (a pass over the sphere's bonds) only for the spheres that flow: computed
+        // for every sphere it was most of the return's time.
         const double modulus = flow_modulus(s, N, volume[s], stiffness, P);
         if (!(modulus > 0))
           continue; // no spring resists the flow
