@@ -213,16 +213,19 @@ namespace dsemfem
     return chain;
   }
 
-  nlohmann::json DynamicBucklingReport::stopped_run_summary(const std::filesystem::path &folder)
+  nlohmann::json DynamicBucklingReport::stopped_run_summary(const std::filesystem::path &folder,
+                                                            const History &merged, double first_time)
   {
     auto scene = read_scene((folder / "scene.prm").string(), {}, {});
     const dsem::DsemSystem system(scene->model(), DsemSection::parse(scene->prm()));
-    const History h = read_history(folder / "history.csv");
+    // The folder's rows are the merged history's from its first time on (the last folder is kept whole).
     const std::string file = (folder / "history.csv").string();
-    const std::vector<double> &t = column(h, "time", file), &step = column(h, "step", file);
-    const double n_steps = step.back() - step.front();
+    const std::vector<double> &t = column(merged, "time", file), &step = column(merged, "step", file);
+    const std::size_t first =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), first_time) - t.begin());
+    const double n_steps = step.back() - step[first];
     nlohmann::json s{{"dsem", {{"n_spheres", system.lattice().n_occupied_sites()}, {"radius", system.lattice().radius()}}},
-                     {"time_step_used", n_steps > 0 ? nlohmann::json((t.back() - t.front()) / n_steps) : nullptr},
+                     {"time_step_used", n_steps > 0 ? nlohmann::json((t.back() - t[first]) / n_steps) : nullptr},
                      {"sphere_steps_per_second", nullptr}}; // its run time is not known
     std::ifstream failure(folder / dsem::RunFolder::failure_file);
     if (std::string line; failure && std::getline(failure, line))
@@ -273,7 +276,7 @@ namespace dsemfem
     // stopped before its end time (by hand, or by a failure) has no summary: its lattice is
     // rebuilt from its scene, its time step read off its history, and the report says so.
     const nlohmann::json s = last_completed ? nlohmann::json::parse(std::ifstream(last / dsem::RunFolder::summary_file))
-                                            : stopped_run_summary(last);
+                                            : stopped_run_summary(last, data.history, chain.folder_times.back()[0]);
     double wall = 0, balance = 0, overlap = 0;
     bool all_walls = true;
     nlohmann::json segments = nlohmann::json::array();

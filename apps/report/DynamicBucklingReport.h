@@ -97,10 +97,12 @@ namespace dsemfem
     RunData run_rule(dsem::RunFolder &folder, const std::string &rule) const;
     // Reads and checks an existing run (throws dsem::InputError).
     RunData read_existing(const Options::ExistingRun &run) const;
-    // What a run folder without summary.json (stopped by hand, or failed) still tells: its
-    // spheres and radius (the lattice rebuilt from its scene.prm), its time step (from its
-    // history), the first line of failure.txt; sphere_steps_per_second null.
-    static nlohmann::json stopped_run_summary(const std::filesystem::path &folder);
+    // What the chain's last run folder without summary.json (stopped by hand, or failed) still
+    // tells: its spheres and radius (the lattice rebuilt from its scene.prm), its time step (from
+    // its rows of the merged history, those from first_time on), the first line of failure.txt;
+    // sphere_steps_per_second null.
+    static nlohmann::json stopped_run_summary(const std::filesystem::path &folder, const History &merged,
+                                              double first_time);
     // Peaks, contacts and figures of one run (a report.json "runs" entry); adds its peaks.csv rows.
     nlohmann::json analyse(dsem::RunFolder &folder, const RunData &run, double squash_load, double fem_load,
                            std::ostream &peaks_csv) const;
