@@ -13,6 +13,7 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using dsemfem_test::read_text;
 using dsemfem_test::run_dsemfem;
 using dsemfem_test::scene_path;
 
@@ -25,13 +26,6 @@ namespace
     return p;
   }
 
-  std::string read(const fs::path &file)
-  {
-    std::ifstream in(file);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
 } // namespace
 
 TEST(CouplingScene, BadInputExitsWithCode2NamingTheParameter)
@@ -71,7 +65,7 @@ TEST(CouplingScene, HybridPlateSceneFillsOneRunFolder)
   const fs::path out = fresh_folder("plate");
   const auto r = run_dsemfem("run " + scene_path("hybrid_clamped_plate.prm") + " --out " + out.string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out / "summary.json"));
   EXPECT_EQ(summary["method"], "hybrid");
   EXPECT_TRUE(summary["completed"].get<bool>());
   // Load balance: the supports carry the whole pressure q a^2.
@@ -80,14 +74,14 @@ TEST(CouplingScene, HybridPlateSceneFillsOneRunFolder)
   // lattice's its three steps and the weights; the files it names exist.
   EXPECT_EQ(summary["outputs"]["fields"], "hybrid_fem.xdmf");
   EXPECT_EQ(summary["outputs"]["lattice_fields"], "hybrid_dsem.xdmf");
-  const std::string fem_index = read(out / "hybrid_fem.xdmf");
+  const std::string fem_index = read_text(out / "hybrid_fem.xdmf");
   for (const char *part : {"hybrid_fem_mesh.h5", "hybrid_fem_000002.h5"})
     {
       EXPECT_NE(fem_index.find(part), std::string::npos) << part;
       EXPECT_TRUE(fs::exists(out / part)) << part;
     }
   EXPECT_NE(fem_index.find("fem_weight"), std::string::npos);
-  const std::string lattice_index = read(out / "hybrid_dsem.xdmf");
+  const std::string lattice_index = read_text(out / "hybrid_dsem.xdmf");
   EXPECT_NE(lattice_index.find("hybrid_dsem.h5:/step_000002/displacement"), std::string::npos);
   EXPECT_NE(lattice_index.find("dsem_weight"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "hybrid_dsem.h5"));
@@ -103,7 +97,7 @@ TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
   const fs::path out = fresh_folder("bar");
   const auto r = run_dsemfem("run " + scene_path("hybrid_bar_pulse.prm") + " --out " + out.string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out / "summary.json"));
   const auto &d = summary["dynamic"];
   std::printf("hybrid bar scene (m = %d): %d FE steps, max energy error %.3f%%, max tie violation %.1e m\n",
               d["subcycles"].get<int>(), d["fem_steps"].get<int>(), 100 * d["max_relative_energy_error"].get<double>(),
@@ -114,7 +108,7 @@ TEST(CouplingScene, DynamicBarSceneRunsWithSubcycling)
   EXPECT_LT(d["max_tie_violation_m"].get<double>(), 1e-18);
   EXPECT_TRUE(fs::exists(out / "hybrid_fem.xdmf"));
   EXPECT_TRUE(fs::exists(out / "hybrid_dsem.xdmf"));
-  EXPECT_NE(read(out / "history.csv").find("tie_violation"), std::string::npos);
+  EXPECT_NE(read_text(out / "history.csv").find("tie_violation"), std::string::npos);
 
   // Too many subcycles for the FE's stable step, a fixed step, and region forces are refused.
   for (const auto &[set, parameter] : std::vector<std::pair<std::string, std::string>>{
@@ -140,7 +134,7 @@ TEST(CouplingScene, PatchOnAClampedEdgeKeepsTheLoadBalance)
                              " --set \"Coupling/dsem region = box(0, 0.036, 0, 0.048, 0.084, 0.006)\" --out " +
                              out.string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out / "summary.json"));
   EXPECT_NEAR(summary["results"]["reaction_forces"]["total"][2].get<double>(), 14400.0, 1e-8 * 14400);
 }
 
@@ -153,7 +147,7 @@ TEST(CouplingScene, DynamicBarUnderSuddenPressureKeepsTheEnergyBalance)
                              " --set \"Initial conditions/velocity = \" --set \"Loads/pressure = x- : 1e6\" --out " +
                              out.string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const nlohmann::json summary = nlohmann::json::parse(read(out / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out / "summary.json"));
   const double error = summary["dynamic"]["max_relative_energy_error"].get<double>();
   const double work = summary["results"]["external_work"].get<double>();
   std::printf("hybrid bar under a step pressure (m = 5): work of the load %.4e J, max energy balance error %.3f%%\n",

@@ -18,17 +18,10 @@ namespace
 {
   using dsemfem_test::csv_column;
   using dsemfem_test::read_json;
+  using dsemfem_test::read_text;
   using dsemfem_test::run_dsemfem;
   using dsemfem_test::temporary_path;
   namespace fs = std::filesystem;
-
-  std::string read_text(const fs::path &file)
-  {
-    std::ifstream in(file);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
 } // namespace
 
 TEST(DynamicBucklingReport, FirstPeakBetweenSquashAndBucklingLoadThenLowerPeaks)

@@ -47,6 +47,14 @@ namespace dsemfem_test
     return nlohmann::json::parse(in);
   }
 
+  inline std::string read_text(const std::filesystem::path &file)
+  {
+    std::ifstream in(file);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
   inline std::string scene_path(const std::string &name)
   {
     return std::string(DSEMFEM_SOURCE_DIR) + "/data/scenes/" + name;

@@ -23,6 +23,7 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using dsemfem_test::read_text;
 
 namespace
 {
@@ -51,13 +52,6 @@ namespace
     return n;
   }
 
-  std::string read(const fs::path &file)
-  {
-    std::ifstream in(file);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
 
   // history.csv as rows of numbers; the header into `columns` when given.
   std::vector<std::vector<double>> read_history(const fs::path &file, std::vector<std::string> *columns = nullptr)
@@ -154,7 +148,7 @@ namespace
     ASSERT_EQ(r.exit_code, 0) << r.output;
     r = run_on_ranks(ranks, "run " + scene + " " + options + " --force --quiet --out " + many.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    const auto s1 = nlohmann::json::parse(read(one / "summary.json")), s2 = nlohmann::json::parse(read(many / "summary.json"));
+    const auto s1 = nlohmann::json::parse(read_text(one / "summary.json")), s2 = nlohmann::json::parse(read_text(many / "summary.json"));
     ASSERT_EQ(s2["dsem"]["mpi"]["ranks"], ranks);
     EXPECT_EQ(s1["n_steps"], s2["n_steps"]);
     EXPECT_GT(s1["n_steps"].get<int>(), 100);
@@ -217,14 +211,14 @@ TEST(MpiRuns, FemSceneOnTwoRanksWritesOneRunFolderWithTheOneRankResult)
   EXPECT_EQ(count(r.output, "run completed"), 1u) << r.output;
   r = dsemfem_test::run_dsemfem("run " + scene + " --force --quiet --out " + one.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(count(read(two / "log.txt"), "run completed"), 1u);
-  EXPECT_NE(read(two / "log.txt").find("2 MPI rank(s)"), std::string::npos);
+  EXPECT_EQ(count(read_text(two / "log.txt"), "run completed"), 1u);
+  EXPECT_NE(read_text(two / "log.txt").find("2 MPI rank(s)"), std::string::npos);
   EXPECT_TRUE(fs::exists(two / "fields.xdmf"));
-  const auto a = nlohmann::json::parse(read(two / "summary.json"))["results"];
-  const auto b = nlohmann::json::parse(read(one / "summary.json"))["results"];
+  const auto a = nlohmann::json::parse(read_text(two / "summary.json"))["results"];
+  const auto b = nlohmann::json::parse(read_text(one / "summary.json"))["results"];
   const double w2 = a["probes_mean_displacement"]["centre"][2], w1 = b["probes_mean_displacement"]["centre"][2];
   EXPECT_NEAR(w2, w1, 1e-8 * std::abs(w1));
-  EXPECT_EQ(nlohmann::json::parse(read(two / "summary.json"))["fem"]["mpi_ranks"], 2);
+  EXPECT_EQ(nlohmann::json::parse(read_text(two / "summary.json"))["fem"]["mpi_ranks"], 2);
 }
 
 TEST(MpiRuns, DsemStaticSceneOnTwoRanksIsRefusedOnce)
@@ -365,7 +359,7 @@ namespace
     EXPECT_EQ(r.exit_code, 0) << r.output;
     r = run_on_two_ranks(base + full + " --restart " + (f[1] / "checkpoint.h5").string() + " --out " + f[2].string());
     EXPECT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_EQ(count(read(f[2] / "log.txt"), "restart from"), 1u) << r.output;
+    EXPECT_EQ(count(read_text(f[2] / "log.txt"), "restart from"), 1u) << r.output;
     for (const std::string &d : datasets)
       {
         const double difference = dsemfem_test::relative_difference(
