@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 
 #include <map>
 #include <stdexcept>
@@ -204,10 +205,16 @@ namespace dsem
       const double I2 = m[0] * m[1] + m[1] * m[2] + m[0] * m[2] - m[3] * m[3] - m[4] * m[4] - m[5] * m[5];
       const double I3 = m[0] * (m[1] * m[2] - m[3] * m[3]) - m[5] * (m[5] * m[2] - m[3] * m[4]) +
                         m[4] * (m[5] * m[3] - m[1] * m[4]);
+      // The flow leaves det M - 1 of second order, so Newton lands within rounding in one or
+      // two steps: it stops there (|f| at the rounding of the O(1) invariants), not after a
+      // fixed four.
       double t = 0;
       for (int it = 0; it < 4; ++it)
         {
-          const double f = ((t + I1) * t + I2) * t + I3 - 1, df = (3 * t + 2 * I1) * t + I2;
+          const double f = ((t + I1) * t + I2) * t + I3 - 1;
+          if (std::abs(f) <= 8 * std::numeric_limits<double>::epsilon())
+            break;
+          const double df = (3 * t + 2 * I1) * t + I2;
           t -= f / df;
         }
       for (int c = 0; c < 3; ++c)
@@ -234,6 +241,14 @@ namespace dsem
     pattern_.assign(n, 0);
     weights_.clear();
     one_sided_.clear();
+    bond_masks_.clear();
+    for (int d = 0; d < nd; ++d)
+      {
+        const auto &e = CubicLattice::directions()[d];
+        const double X[3] = {L * e[0], L * e[1], L * e[2]};
+        direction_products_[d] = {X[0] * X[0], X[1] * X[1], X[2] * X[2], 2 * X[1] * X[2], 2 * X[0] * X[2],
+                                  2 * X[0] * X[1], L * L * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])};
+      }
     std::map<std::uint32_t, std::uint16_t> known;
     for (std::size_t s = 0; s < n; ++s)
       {
@@ -256,6 +271,7 @@ namespace dsem
             it = known.emplace(mask, static_cast<std::uint16_t>(weights_.size())).first;
             weights_.push_back(fit_weights(mask, L));
             one_sided_.push_back(one_sided_axes(mask));
+            bond_masks_.push_back(mask);
           }
         pattern_[s] = it->second;
       }
@@ -466,36 +482,36 @@ namespace dsem
     // N : K : N. A bond of rest length l_p = sqrt(l0^2 + 2 X . p_bar X) (InternalForce) whose two
     // spheres flow by d_gamma N loses the elastic elongation d_gamma X . N X / l_p, and the
     // conjugate of each sphere falls by kn (X . N X)^2 / (2 l_p^2) per unit d_gamma.
-    const double L = lattice_.spacing();
-    const auto g = lattice_.grid_index(s);
+    // The bonds present from the sphere's neighbourhood pattern (the same tests as
+    // lattice_.has_bond and lattice_.inside, made once in rebuild(), not per call).
+    const std::uint32_t mask = bond_masks_[pattern_[s]];
     double K = 0;
     for (int d = 0; d < nd; ++d)
       {
-        const auto &e = CubicLattice::directions()[d];
-        const double X[3] = {L * e[0], L * e[1], L * e[2]};
-        const double XX[6] = {X[0] * X[0], X[1] * X[1], X[2] * X[2], 2 * X[1] * X[2], 2 * X[0] * X[2], 2 * X[0] * X[1]};
+        const double *XX = direction_products_[d].data(); // X X of the bond, L^2 included
         double XNX = 0;
         for (int c = 0; c < 6; ++c)
           XNX += XX[c] * N[c];
-        auto add = [&](std::size_t first, std::size_t second) {
+        auto term = [&](std::size_t first, std::size_t second) -> double {
           const double kn = stiffness.normal(first, d);
           if (kn == 0)
-            return;
+            return 0.0;
           double XpX = 0; // X . p_bar X
           for (int c = 0; c < 6; ++c)
             XpX += 0.5 * XX[c] * (P[6 * first + c] + P[6 * second + c]);
-          K += kn * XNX * XNX / (2 * (L * L * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) + 2 * XpX));
+          return kn * XNX * XNX / (2 * (XX[6] + 2 * XpX));
         };
-        if (lattice_.has_bond(s, d))
-          add(s, s + lattice_.offset(d));
-        if (lattice_.inside(g[0] - e[0], g[1] - e[1], g[2] - e[2]) && lattice_.has_bond(s - lattice_.offset(d), d))
-          add(s - lattice_.offset(d), s);
+        if (mask & (1u << d))
+          K += term(s, s + lattice_.offset(d));
+        if (mask & (1u << (nd + d)))
+          K += term(s - lattice_.offset(d), s);
       }
     if (stiffness.has_cell_tangential())
       {
         // A tangential cell term sees the mean plastic strain of its 8 corners: a corner's share
         // of the cell's stiffness along N under uniform flow is 1/8 of it.
         const double M[3][3] = {{N[0], N[5], N[4]}, {N[5], N[1], N[3]}, {N[4], N[3], N[2]}};
+        const auto g = lattice_.grid_index(s);
         for (int a = 0; a < 8; ++a)
           {
             const int i = g[0] - (a & 1), j = g[1] - ((a >> 1) & 1), k = g[2] - ((a >> 2) & 1);
@@ -521,6 +537,19 @@ namespace dsem
     return K / (3 * volume); // the continuum's N : C : N is 3 mu
   }
 
+  void SpherePlasticity::clear_conjugate(std::vector<double> &conjugate) const
+  {
+    const std::size_t n = lattice_.n_spheres(), nx = static_cast<std::size_t>(lattice_.n()[0]);
+    if (conjugate.size() != 6 * n)
+      {
+        conjugate.assign(6 * n, 0.0);
+        return;
+      }
+    for (std::size_t row = 0; row < n / nx; ++row)
+      if (!empty_row_[row])
+        std::fill(conjugate.begin() + 6 * row * nx, conjugate.begin() + 6 * (row + 1) * nx, 0.0);
+  }
+
   std::vector<double> SpherePlasticity::lattice_von_mises(const std::vector<double> &conjugate,
                                                           const std::vector<double> &volume,
                                                           const LatticeState &state) const
@@ -541,35 +570,64 @@ namespace dsem
     if (stiffness.model() != StiffnessModel::objective)
       throw std::invalid_argument("SpherePlasticity: the return on the lattice's stress needs objective springs");
     const std::size_t n = lattice_.n_spheres();
-    to.plastic_strain = from.plastic_strain;
-    to.equivalent_plastic_strain = from.equivalent_plastic_strain;
+    const std::size_t nx = static_cast<std::size_t>(lattice_.n()[0]), n_rows = n / nx;
+    // Rows of empty sites (a tube's bore: most of its lattice) are skipped, in the copy as in
+    // the return: their plastic strains are zero in every state (nothing flows there), so a
+    // `to` of the right size already holds them.
+    const bool copy_all = to.plastic_strain.size() != from.plastic_strain.size() ||
+                          to.equivalent_plastic_strain.size() != from.equivalent_plastic_strain.size();
+    if (copy_all)
+      {
+        to.plastic_strain = from.plastic_strain;
+        to.equivalent_plastic_strain = from.equivalent_plastic_strain;
+      }
     const double *P = from.plastic_strain.data();
     std::size_t n_flowing = 0;
 #pragma omp parallel for schedule(static) reduction(+ : n_flowing)
-    for (std::size_t s = 0; s < n; ++s)
+    for (std::size_t row = 0; row < n_rows; ++row)
       {
-        double N[6];
-        const double q = lattice_flow(s, conjugate.data(), volume[s], P, N);
-        const double alpha = from.equivalent_plastic_strain[s];
-        if (q <= (1 + tolerance) * law_.yield_stress(alpha))
-          continue; // within the yield surface
-        // The modulus (a pass over the sphere's bonds) only for the spheres that flow: computed
-        // for every sphere it was most of the return's time.
-        const double modulus = flow_modulus(s, N, volume[s], stiffness, P);
-        if (!(modulus > 0))
-          continue; // no spring resists the flow
-        const double d_gamma = law_.plastic_multiplier(q, alpha, modulus);
-        J2ReturnMapping::Symmetric p;
-        for (int c = 0; c < 6; ++c)
-          p[c] = P[6 * s + c] + d_gamma * N[c];
-        make_isochoric(p);
-        for (int c = 0; c < 6; ++c)
-          to.plastic_strain[6 * s + c] = p[c];
-        to.equivalent_plastic_strain[s] = alpha + d_gamma;
-        ++n_flowing;
+        if (empty_row_[row])
+          continue;
+        const std::size_t first = row * nx;
+        if (!copy_all)
+          {
+            std::copy(P + 6 * first, P + 6 * (first + nx), to.plastic_strain.data() + 6 * first);
+            std::copy(from.equivalent_plastic_strain.data() + first, from.equivalent_plastic_strain.data() + first + nx,
+                      to.equivalent_plastic_strain.data() + first);
+          }
+        for (std::size_t s = first; s < first + nx; ++s)
+          n_flowing += return_sphere_on_lattice_stress(s, conjugate, volume, stiffness, from, to, tolerance);
       }
     return n_flowing;
   }
+
+  bool SpherePlasticity::return_sphere_on_lattice_stress(std::size_t s, const std::vector<double> &conjugate,
+                                                         const std::vector<double> &volume,
+                                                         const LatticeStiffness &stiffness, const LatticeState &from,
+                                                         LatticeState &to, double tolerance) const
+  {
+    const double *P = from.plastic_strain.data();
+    double N[6];
+    const double q = lattice_flow(s, conjugate.data(), volume[s], P, N);
+    const double alpha = from.equivalent_plastic_strain[s];
+    if (q <= (1 + tolerance) * law_.yield_stress(alpha))
+      return false; // within the yield surface
+    // The modulus (a pass over the sphere's bonds) only for the spheres that flow: computed for
+    // every sphere it was most of the return's time.
+    const double modulus = flow_modulus(s, N, volume[s], stiffness, P);
+    if (!(modulus > 0))
+      return false; // no spring resists the flow
+    const double d_gamma = law_.plastic_multiplier(q, alpha, modulus);
+    J2ReturnMapping::Symmetric p;
+    for (int c = 0; c < 6; ++c)
+      p[c] = P[6 * s + c] + d_gamma * N[c];
+    make_isochoric(p);
+    for (int c = 0; c < 6; ++c)
+      to.plastic_strain[6 * s + c] = p[c];
+    to.equivalent_plastic_strain[s] = alpha + d_gamma;
+    return true;
+  }
+
 
   std::size_t SpherePlasticity::refuse_energy_raising_flow(const std::vector<double> &conjugate,
                                                            const LatticeState &committed, LatticeState &trial) const

@@ -76,6 +76,10 @@ namespace dsem
     std::size_t return_on_lattice_stress(const std::vector<double> &conjugate, const std::vector<double> &volume,
                                          const LatticeStiffness &stiffness, const LatticeState &from, LatticeState &to,
                                          double tolerance = 0.0) const;
+    // Sizes `conjugate` to 6 values per site and zeroes it, skipping the rows of empty sites when
+    // it has that size already: nothing writes there (InternalForce adds to spheres only), so
+    // they are zero from the first call on.
+    void clear_conjugate(std::vector<double> &conjugate) const;
     // The von Mises stress of sigma_s of every sphere (0 where it has no volume).
     std::vector<double> lattice_von_mises(const std::vector<double> &conjugate, const std::vector<double> &volume,
                                           const LatticeState &state) const;
@@ -93,6 +97,10 @@ namespace dsem
     // The von Mises stress of sphere s's lattice stress and its flow direction N (3/2 s / q,
     // tensor components; not set when q = 0).
     double lattice_flow(std::size_t s, const double *conjugate, double volume, const double *P, double N[6]) const;
+    // return_on_lattice_stress for sphere s (to already holds from's values); true when it flows.
+    bool return_sphere_on_lattice_stress(std::size_t s, const std::vector<double> &conjugate,
+                                         const std::vector<double> &volume, const LatticeStiffness &stiffness,
+                                         const LatticeState &from, LatticeState &to, double tolerance) const;
     // Sphere s's modulus mu_s along the flow direction N, N : K : N / (3 V_s) (0 when no spring
     // resists the flow).
     double flow_modulus(std::size_t s, const double N[6], double volume, const LatticeStiffness &stiffness,
@@ -105,6 +113,10 @@ namespace dsem
     std::vector<std::uint16_t> pattern_; // per sphere: index into weights_
     std::vector<std::uint8_t> empty_row_; // per lattice row: 1 when all its sites are empty (a void)
     std::vector<std::uint8_t> one_sided_; // per neighbourhood pattern: bit c when one-sided along axis c
+    // Per neighbourhood pattern: bit d when the forward bond d exists, bit 9 + d the backward one.
+    std::vector<std::uint32_t> bond_masks_;
+    // Per bond direction: X X (xx yy zz, then 2 yz, 2 xz, 2 xy) and l0^2, for flow_modulus.
+    std::array<std::array<double, 7>, CubicLattice::n_directions> direction_products_{};
     std::vector<std::uint8_t> constrained_; // per dof, as given to set_free_faces (empty: none given)
     std::vector<std::uint8_t> free_axes_; // per sphere: bit c when sigma_cc = 0 is imposed (empty: none)
     // Per neighbourhood pattern: G[a][c] = sum over bond slots b of (u_j - u_i)_a weights[c][b].

@@ -365,7 +365,8 @@ namespace dsem
             // order terms at large plastic strain, the isochoric correction) is halved until it
             // does not, or dropped. The plastic work is the energy released at this u, never
             // negative.
-            std::vector<double> conjugate(6 * n_spheres(), 0.0);
+            std::vector<double> &conjugate = conjugate_;
+            plasticity_->clear_conjugate(conjugate);
             InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
             c.plastic_conjugate = conjugate.data();
             const double before = force_->compute(u, f, c);
@@ -378,7 +379,7 @@ namespace dsem
             auto evaluate = [&]() {
               if (wanted)
                 wanted->clear();
-              std::fill(conjugate.begin(), conjugate.end(), 0.0);
+              plasticity_->clear_conjugate(conjugate);
               InternalForce::Context t = context(committed, trial, wanted);
               t.plastic_conjugate = conjugate.data();
               ++r.n_return_passes;
@@ -442,7 +443,8 @@ namespace dsem
               }
             else
               {
-                std::vector<double> conjugate(6 * n_spheres(), 0.0);
+                std::vector<double> &conjugate = conjugate_;
+                plasticity_->clear_conjugate(conjugate);
                 InternalForce::Context c = context(committed, const_cast<LatticeState &>(committed), wanted);
                 c.plastic_conjugate = conjugate.data();
                 const double before = force_->compute(u, f, c);
@@ -457,7 +459,7 @@ namespace dsem
                     InternalForce::Context t = context(committed, trial, wanted);
                     if (with_final_stress_work)
                       {
-                        std::fill(conjugate.begin(), conjugate.end(), 0.0);
+                        plasticity_->clear_conjugate(conjugate);
                         t.plastic_conjugate = conjugate.data();
                       }
                     r.strain_energy = force_->compute(u, f, t);

@@ -194,6 +194,10 @@ namespace dsem
     std::vector<std::array<double, 2>> layer_factors_; // calibrated rule: (edge, diagonal) per layer
     std::array<double, 4> class_factors_{{1, 1, 1, 1}}; // seed rule: per sphere class
     std::vector<double> mass_, volume_;
+    // j2: the stress conjugate to the plastic strains, 6 per site, kept between steps (no 8 bytes
+    // x 6 x sites allocated and zeroed per step); internal_forces is therefore not to be called
+    // concurrently (neither is SpherePlasticity::strains, which it calls).
+    mutable std::vector<double> conjugate_;
     std::vector<DofConstraint> constraints_;
     std::vector<std::uint8_t> constrained_;
     std::vector<PressureSet> pressures_;
