@@ -71,7 +71,7 @@ namespace dsem
     // live = false (they must add nothing; a remainder of up to 7 scalar bonds per loop cost as
     // much as a tenth of the vectors).
     template <class Step>
-    double vector_loop(int count, Step &&step)
+    __attribute__((always_inline)) inline double vector_loop(int count, Step &&step)
     {
       double sum = 0;
       if (count < lanes)
@@ -181,15 +181,19 @@ namespace dsem
     static_assert(j2 || !conjugate, "the conjugate is of the plastic strains");
     const double *const P = plastic.strain;
     double *const Cj = plastic.conjugate;
-    // X . e_p X / l0 of a bond from sphere a to b (the mean of their plastic strains).
-    auto plastic_length = [P](std::size_t a, std::size_t b, const double c[6]) __attribute__((always_inline)) {
-      const double *pa = P + 6 * a, *pb = P + 6 * b;
-      return c[0] * (pa[0] + pb[0]) + c[1] * (pa[1] + pb[1]) + c[2] * (pa[2] + pb[2]) + c[3] * (pa[3] + pb[3]) +
-             c[4] * (pa[4] + pb[4]) + c[5] * (pa[5] + pb[5]);
-    };
+    // X . e_p X / l0 of the bond from sphere i of a row to sphere i + off (the mean of their
+    // plastic strains), from the row's component pointers p[q] = P + q N + row. (By component,
+    // each contiguous: the loops vectorise with plain loads. 6 per sphere interleaved kept every
+    // j2 loop scalar, and indices q N + row + i instead of row pointers became gathers.)
+    const std::size_t N = k.lattice().n_spheres();
+    auto plastic_length = [](const double *const p[6], int i, std::ptrdiff_t off, const double c[6])
+                            __attribute__((always_inline)) {
+                              return c[0] * (p[0][i] + p[0][i + off]) + c[1] * (p[1][i] + p[1][i + off]) +
+                                     c[2] * (p[2][i] + p[2][i + off]) + c[3] * (p[3][i] + p[3][i + off]) +
+                                     c[4] * (p[4][i] + p[4][i + off]) + c[5] * (p[5][i] + p[5][i + off]);
+                            };
     const CubicLattice &lattice = k.lattice();
     const int nx = lattice.n()[0], ny = lattice.n()[1], nz = lattice.n()[2];
-    const std::size_t N = lattice.n_spheres();
     const double L = lattice.spacing();
     const std::uint8_t *codes = k.bond_codes().data();
     const std::uint8_t *row_codes = k.row_interior_bond_codes().data();
@@ -252,6 +256,16 @@ namespace dsem
     // own sphere's force is written once for both.
     auto row_bonds = [&](int j, int kz, std::size_t row, double *scratch) -> double {
       double energy = 0;
+      // j2: the row's plastic strain and conjugate components.
+      const double *Pr[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+      double *Cr[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+      if constexpr (j2)
+        for (std::size_t q = 0; q < 6; ++q)
+          {
+            Pr[q] = P + q * N + row;
+            if constexpr (conjugate)
+              Cr[q] = Cj + q * N + row;
+          }
       const double *ax = ux + row, *ay = uy + row, *az = uz + row;
       double *sx = fx + row, *sy = fy + row, *sz = fz + row;
       // Directions not along the row waiting for a partner, by x component.
@@ -271,7 +285,7 @@ namespace dsem
               const double c[6] = {D.c[0], D.c[1], D.c[2], D.c[3], D.c[4], D.c[5]};
               double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx, *axial = scratch + 4 * nx;
               energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
-                const double pl = j2 ? plastic_length(row + i, row + i + 1, c) : 0.0;
+                const double pl = j2 ? plastic_length(Pr, i, 1, c) : 0.0;
                 const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
                                                        classic ? ks[i] : 0.0, gx[i], gy[i], gz[i], pl, axial[i]);
                 return live ? w : 0.0;
@@ -286,14 +300,14 @@ namespace dsem
               if constexpr (conjugate)
                 {
                   // Along x only the xx component is not zero.
-                  double *own = Cj + 6 * row, *next = own + 6;
+                  double *own = Cr[0], *next = own + 1;
                   const double w0 = D.w[0];
 #pragma omp simd
                   for (int i = 0; i < D.count; ++i)
-                    own[6 * i] += axial[i] * w0;
+                    own[i] += axial[i] * w0;
 #pragma omp simd
                   for (int i = 0; i < D.count; ++i)
-                    next[6 * i] += axial[i] * w0;
+                    next[i] += axial[i] * w0;
                 }
               continue;
             }
@@ -321,9 +335,8 @@ namespace dsem
           energy += vector_loop(A.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
             double gxA, gyA, gzA, gxB, gyB, gzB, axialA = 0, axialB = 0;
             const double ax_i = ax[i], ay_i = ay[i], az_i = az[i];
-            const std::size_t a = row + i;
-            const double plA = j2 ? plastic_length(a, a + offA, cA) : 0.0;
-            const double plB = j2 ? plastic_length(a, a + offB, cB) : 0.0;
+            const double plA = j2 ? plastic_length(Pr, i, offA, cA) : 0.0;
+            const double plB = j2 ? plastic_length(Pr, i, offB, cB) : 0.0;
             const double w =
               bond_law<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA, live ? knA[i] : 0.0,
                                     classic && live ? ksA[i] : 0.0, gxA, gyA, gzA, plA, axialA) +
@@ -333,13 +346,16 @@ namespace dsem
             txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
             txB[i] -= gxB, tyB[i] -= gyB, tzB[i] -= gzB;
             if constexpr (conjugate)
-              for (int q = 0; q < 6; ++q)
-                {
+              {
+                // Six calls, not a loop over q: GCC does not vectorise a loop holding a loop.
+                auto add = [&](int q) __attribute__((always_inline)) {
                   const double hA = axialA * wA[q], hB = axialB * wB[q];
-                  Cj[6 * a + q] += hA + hB;
-                  Cj[6 * (a + offA) + q] += hA;
-                  Cj[6 * (a + offB) + q] += hB;
-                }
+                  Cr[q][i] += hA + hB;
+                  Cr[q][i + offA] += hA;
+                  Cr[q][i + offB] += hB;
+                };
+                add(0), add(1), add(2), add(3), add(4), add(5);
+              }
             return w;
           });
         }
@@ -356,20 +372,21 @@ namespace dsem
             const std::ptrdiff_t off = D.off;
             energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
               double gx, gy, gz, axial = 0;
-              const std::size_t a = row + i;
-              const double pl = j2 ? plastic_length(a, a + off, c) : 0.0;
+              const double pl = j2 ? plastic_length(Pr, i, off, c) : 0.0;
               const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
                                                      live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz,
                                                      pl, axial);
               sx[i] += gx, sy[i] += gy, sz[i] += gz;
               tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
               if constexpr (conjugate)
-                for (int q = 0; q < 6; ++q)
-                  {
+                {
+                  auto add = [&](int q) __attribute__((always_inline)) {
                     const double h = axial * wq[q];
-                    Cj[6 * a + q] += h;
-                    Cj[6 * (a + off) + q] += h;
-                  }
+                    Cr[q][i] += h;
+                    Cr[q][i + off] += h;
+                  };
+                  add(0), add(1), add(2), add(3), add(4), add(5);
+                }
               return w;
             });
           }

@@ -18,8 +18,9 @@ namespace dsem
   class ElasticRowKernel
   {
   public:
-    // j2: the plastic strains, 6 per sphere (xx yy zz yz xz xy), and where -dW/de_p is added (6
-    // per sphere, zeroed by the caller; may be null).
+    // j2: the plastic strains (xx yy zz yz xz xy) and where -dW/de_p is added (zeroed by the
+    // caller; may be null), both by component: component q of sphere s at [q n + s], n the
+    // lattice's sites (LatticeState keeps 6 per sphere interleaved; InternalForce transposes).
     struct PlasticStrains
     {
       const double *strain = nullptr;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace dsem
 {
@@ -296,13 +297,45 @@ namespace dsem
 
     // j2 on objective springs without a tangential cell term: the row kernel with the plastic
     // strains (and the conjugate when it is asked for).
+    // The row kernel takes the plastic strains and the conjugate by component; LatticeState keeps
+    // 6 per sphere. They are transposed here, over the rows a bond touches only (a tube's bore,
+    // most of its lattice, is skipped). The kernel then vectorises; reading and writing 6 per
+    // sphere interleaved kept it scalar (4x the elastic kernel's time per sphere on a j2 tube).
     template <bool volumetric>
     double j2_row_kernel(const LatticeStiffness &k, const VectorField &u, VectorField &f, InternalForce::Context *ctx)
     {
-      const ElasticRowKernel::PlasticStrains plastic{ctx->trial->plastic_strain.data(), ctx->plastic_conjugate};
-      if (plastic.conjugate)
-        return ElasticRowKernel::compute<false, volumetric, false, true, true>(k, u, f, plastic);
-      return ElasticRowKernel::compute<false, volumetric, false, true, false>(k, u, f, plastic);
+      const CubicLattice &lattice = k.lattice();
+      const std::size_t n = lattice.n_spheres(), nx = static_cast<std::size_t>(lattice.n()[0]), n_rows = n / nx;
+      const std::uint8_t *bonded = k.row_is_bonded().data();
+      static thread_local std::vector<double> strain, conjugate;
+      if (strain.size() != 6 * n)
+        strain.assign(6 * n, 0.0);
+      const double *P = ctx->trial->plastic_strain.data();
+      double *C = ctx->plastic_conjugate;
+      if (C && conjugate.size() != 6 * n)
+        conjugate.assign(6 * n, 0.0);
+      double *S = strain.data(), *T = conjugate.data();
+#pragma omp parallel for schedule(static)
+      for (std::size_t row = 0; row < n_rows; ++row)
+        if (bonded[row])
+          for (std::size_t s = row * nx; s < (row + 1) * nx; ++s)
+            for (std::size_t q = 0; q < 6; ++q)
+              {
+                S[q * n + s] = P[6 * s + q];
+                if (C)
+                  T[q * n + s] = 0.0;
+              }
+      const ElasticRowKernel::PlasticStrains plastic{S, C ? T : nullptr};
+      if (!C)
+        return ElasticRowKernel::compute<false, volumetric, false, true, false>(k, u, f, plastic);
+      const double energy = ElasticRowKernel::compute<false, volumetric, false, true, true>(k, u, f, plastic);
+#pragma omp parallel for schedule(static)
+      for (std::size_t row = 0; row < n_rows; ++row)
+        if (bonded[row])
+          for (std::size_t s = row * nx; s < (row + 1) * nx; ++s)
+            for (std::size_t q = 0; q < 6; ++q)
+              C[6 * s + q] += T[q * n + s];
+      return energy;
     }
 
     InternalForce::Kernel elastic_row_kernel_for(const LatticeStiffness &k)

@@ -195,16 +195,26 @@ namespace dsem
     row_interior_bond_codes_.assign(nd * n_rows, 0);
     row_interior_cell_codes_.assign(n_rows, 0);
     row_has_terms_.assign(n_rows, 0);
+    row_is_bonded_.assign(n_rows, 0);
+    const int ny = lattice_.n()[1];
     auto any = [](const std::uint8_t *c, int count) { return std::any_of(c, c + count, [](std::uint8_t v) { return v != 0; }); };
     for (std::size_t row = 0; row < n_rows; ++row)
       {
         bool terms = any(cell_codes_.data() + row * nx, nx - 1);
         for (int d = 0; d < nd; ++d)
           {
+            const auto &e = CubicLattice::directions()[d];
             const std::uint8_t *c = bond_codes_.data() + d * n_spheres + row * nx;
-            const int count = nx - CubicLattice::directions()[d][0];
+            const int count = nx - e[0];
             row_interior_bond_codes_[d * n_rows + row] = interior(c, count);
-            terms = terms || any(c, count);
+            if (any(c, count))
+              {
+                // A bond code exists only where the far sphere does: its row is inside.
+                const std::size_t j = row % ny, kz = row / ny;
+                row_is_bonded_[row] = 1;
+                row_is_bonded_[(j + e[1]) + ny * (kz + e[2])] = 1;
+                terms = true;
+              }
           }
         row_interior_cell_codes_[row] = interior(cell_codes_.data() + row * nx, nx - 1);
         row_has_terms_[row] = terms ? 1 : 0;

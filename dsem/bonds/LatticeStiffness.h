@@ -63,6 +63,9 @@ namespace dsem
     // Per lattice row: 1 when a bond or cell starts in it (0: a row of empty sites, or cut off
     // from everything; the row kernel skips it).
     const std::vector<std::uint8_t> &row_has_terms() const { return row_has_terms_; }
+    // Per lattice row: 1 when a bond starts or ends in it (the rows whose spheres a bond loop
+    // reads or writes).
+    const std::vector<std::uint8_t> &row_is_bonded() const { return row_is_bonded_; }
     const std::vector<double> &normal_table() const { return normal_table_; }
     const std::vector<double> &tangential_table() const { return tangential_table_; }
     const std::vector<double> &volumetric_table() const { return volumetric_table_; }
@@ -86,7 +89,8 @@ namespace dsem
     std::vector<double> normal_scale_, tangential_scale_; // per bond, from scale_bonds (empty = 1)
     std::vector<double> cell_scale_;                      // per cell, from scale_cells (empty = 1)
     std::vector<std::uint8_t> bond_codes_, cell_codes_;
-    std::vector<std::uint8_t> row_interior_bond_codes_, row_interior_cell_codes_, row_has_terms_;
+    std::vector<std::uint8_t> row_interior_bond_codes_, row_interior_cell_codes_, row_has_terms_,
+      row_is_bonded_;
     std::vector<double> normal_table_, tangential_table_, volumetric_table_;
     std::vector<CellTangential> cell_tangential_table_;
     bool has_bond_tangential_ = false, has_cell_volumetric_ = false, has_cell_tangential_ = false;
