@@ -2,6 +2,7 @@
 
 #include "apps/bench/KernelMeasurement.h"
 #include "dsem/base/Stopwatch.h"
+#include "dsem/bonds/RowBondLaw.h"
 
 #include <omp.h>
 
@@ -57,6 +58,55 @@ namespace dsemfem
       sink += total;
       return 64.0 * static_cast<double>(iterations) * threads / seconds;
     }
+
+    // The row kernel's bond-pair loop alone: two objective bonds per lane (RowBondLaw, as
+    // ElasticRowKernel calls it), the own sphere's force written once and both far spheres'
+    // forces updated, over a row of 512 spheres whose 9 displacement and force streams (and
+    // two of stiffness) stay in cache. Without the kernel's memory traffic, row set-up, cells
+    // and integrator: the ceiling of its bond arithmetic on this core. Bond pairs per second.
+    double bond_pair_rate(double &sink)
+    {
+      const int count = 512;
+      const std::ptrdiff_t off_a = 601, off_b = 1203; // odd, as a row's neighbours are misaligned
+      const std::size_t length = count + off_b + 8;
+      std::vector<double> u[3], f[3], kn_a(length, 1e8), kn_b(length, 1e8);
+      for (int c = 0; c < 3; ++c)
+        {
+          u[c].resize(length), f[c].assign(length, 0.0);
+          for (std::size_t i = 0; i < length; ++i)
+            u[c][i] = 1e-6 * std::sin(0.37 * static_cast<double>(i) + c);
+        }
+      const double L = 1e-3, X_a[3] = {0, L, 0}, X_b[3] = {0, 0, L}, n_a[3] = {0, 1, 0}, n_b[3] = {0, 0, 1};
+      const double *ax = u[0].data(), *ay = u[1].data(), *az = u[2].data();
+      const double *bxA = ax + off_a, *byA = ay + off_a, *bzA = az + off_a;
+      const double *bxB = ax + off_b, *byB = ay + off_b, *bzB = az + off_b;
+      double *sx = f[0].data(), *sy = f[1].data(), *sz = f[2].data();
+      double *txA = sx + off_a, *tyA = sy + off_a, *tzA = sz + off_a;
+      double *txB = sx + off_b, *tyB = sy + off_b, *tzB = sz + off_b;
+      const double *knA = kn_a.data(), *knB = kn_b.data();
+      const int passes = 40000;
+      double energy = 0;
+      const dsem::Stopwatch clock;
+      for (int p = 0; p < passes; ++p)
+        {
+#pragma omp simd reduction(+ : energy)
+          for (int i = 0; i < count; ++i)
+            {
+              double gxA, gyA, gzA, gxB, gyB, gzB, unused = 0;
+              const double ax_i = ax[i], ay_i = ay[i], az_i = az[i];
+              energy += dsem::RowBondLaw::evaluate<false>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, X_a, L, n_a,
+                                                          knA[i], 0.0, gxA, gyA, gzA, 0.0, unused) +
+                        dsem::RowBondLaw::evaluate<false>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, X_b, L, n_b,
+                                                          knB[i], 0.0, gxB, gyB, gzB, 0.0, unused);
+              sx[i] += gxA + gxB, sy[i] += gyA + gyB, sz[i] += gzA + gzB;
+              txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
+              txB[i] -= gxB, tyB[i] -= gyB, tzB[i] -= gzB;
+            }
+        }
+      const double seconds = clock.seconds();
+      sink += energy + f[0][count / 2];
+      return static_cast<double>(passes) * count / seconds;
+    }
   } // namespace
 
   nlohmann::json RooflineBenchmark::run(unsigned int n_repeats)
@@ -67,7 +117,7 @@ namespace dsemfem
       a[i] = 1.0, b[i] = 2.0;
     double sink = 0;
     const long iterations = 20000000;
-    std::vector<double> bw1, bw2, fma1, fma2, sqrt1, div1;
+    std::vector<double> bw1, bw2, fma1, fma2, sqrt1, div1, pairs1;
     for (unsigned int r = 0; r < n_repeats; ++r)
       {
         bw1.push_back(stream_bandwidth(1, a, b));
@@ -77,6 +127,7 @@ namespace dsemfem
         fma2.push_back(2 * operation_rate(2, iterations, [](double x) { return x * 0.999999 + 1e-6; }, sink));
         sqrt1.push_back(operation_rate(1, iterations / 8, [](double x) { return std::sqrt(x) + 0.5; }, sink));
         div1.push_back(operation_rate(1, iterations / 8, [](double x) { return 1.5 / x + 0.25; }, sink));
+        pairs1.push_back(bond_pair_rate(sink));
       }
     const double bandwidth_1 = median(bw1), bandwidth_2 = median(bw2);
     const double flops_1 = median(fma1), flops_2 = median(fma2), sqrt_rate = median(sqrt1), div_rate = median(div1);
@@ -85,6 +136,12 @@ namespace dsemfem
     std::printf("  fused multiply-add: %.2f GFlop/s on 1 thread, %.2f on 2; sqrt %.3g/s, division %.3g/s on 1 "
                 "thread (sink %.3g)\n",
                 flops_1 / 1e9, flops_2 / 1e9, sqrt_rate, div_rate, sink);
+
+    const double pair_rate = median(pairs1), pair_flops = pair_rate * 2 * flops_per_bond;
+    std::printf("  the kernel's bond-pair loop alone, in cache: %.1f M bond pairs/s = %.2f GFlop/s = %.2f of the "
+                "fused multiply-add rate (%.1f M bond pairs/s at that rate)\n",
+                pair_rate / 1e6, pair_flops / 1e9, pair_flops / flops_1,
+                flops_1 / (2 * (flops_per_bond + sqrt_per_bond + div_per_bond)) / 1e6);
 
     // The kernel's counts on the 10^6-sphere cube of kernel-elastic, and its measured step.
     KernelMeasurement measurement(100);
@@ -132,6 +189,9 @@ namespace dsemfem
             {"roofline_sphere_steps_per_second", roofline},
             {"explicit_step_sphere_steps_per_second", steps},
             {"explicit_step_median", step},
-            {"fraction_of_roofline", step / roofline}};
+            {"fraction_of_roofline", step / roofline},
+            {"bond_pair_loop_in_cache_pairs_per_second", pairs1},
+            {"bond_pair_loop_in_cache_median", pair_rate},
+            {"bond_pair_loop_fraction_of_fma_rate", pair_flops / flops_1}};
   }
 } // namespace dsemfem

@@ -1,6 +1,7 @@
 #include "dsem/bonds/ElasticRowKernel.h"
 
 #include "dsem/bonds/CellTerms.h"
+#include "dsem/bonds/RowBondLaw.h"
 
 #include <omp.h>
 
@@ -92,58 +93,6 @@ namespace dsem
             sum += step(first + l, first + l >= full);
         }
       return sum;
-    }
-
-    // Force (gx, gy, gz) on the first sphere of a bond along X (length l0, unit vector n) with
-    // displacement difference du = (dx, dy, dz) (towards the second sphere when stretched);
-    // returns twice the energy (the caller halves the row's sum, exactly: one multiplication per
-    // bond less). kn, ks: the bond's stiffness (0 for a lane that must add nothing). j2: the spring
-    // acts on the length less its plastic rest length l_p = sqrt(l0^2 + 2 l0 `plastic`) (`plastic`
-    // = X . e_p X / l0; InternalForce's bond law says why), and `axial` is its force kn (elastic
-    // elongation) times l0 / l_p, the factor of the conjugate.
-    template <bool classic, bool j2 = false>
-    __attribute__((always_inline)) inline double bond_law(double dx, double dy, double dz, const double X[3],
-                                                          double l0, const double n[3], double kn, double ks,
-                                                          double &gx, double &gy, double &gz, double plastic,
-                                                          double &axial)
-    {
-      (void)plastic, (void)axial;
-      if constexpr (classic)
-        {
-          (void)X, (void)l0;
-          const double dn = n[0] * dx + n[1] * dy + n[2] * dz;
-          const double tx = dx - dn * n[0], ty = dy - dn * n[1], tz = dz - dn * n[2];
-          gx = kn * dn * n[0] + ks * tx, gy = kn * dn * n[1] + ks * ty, gz = kn * dn * n[2] + ks * tz;
-          return kn * dn * dn + ks * (tx * tx + ty * ty + tz * tz);
-        }
-      else
-        {
-          (void)n, (void)ks;
-          // elongation = (|X + du|^2 - l0^2) / (l + l0) without cancellation, the numerator as
-          // du . (X + q) = 2 X . du + du . du (three multiplications instead of six: the loop is
-          // bound by the multiply pipes); one division serves both the elongation and the force
-          // scale kn elongation / l.
-          const double qx = X[0] + dx, qy = X[1] + dy, qz = X[2] + dz;
-          const double length = std::sqrt(qx * qx + qy * qy + qz * qz);
-          const double numerator = dx * (X[0] + qx) + dy * (X[1] + qy) + dz * (X[2] + qz);
-          // nr = elastic elongation / length (one division for both, as without plasticity).
-          double rest = l0, nr;
-          if constexpr (j2)
-            {
-              // l - l_p = (numerator (l0 + l_p) - 2 l0 plastic (l + l0)) / ((l + l0)(l0 + l_p)):
-              // one division, as without plasticity.
-              rest = std::sqrt(l0 * l0 + 2 * l0 * plastic);
-              const double sum = l0 + rest;
-              nr = (numerator * sum - 2 * l0 * plastic * (length + l0)) / (length * (length + l0) * sum);
-            }
-          else
-            nr = numerator / (length * (length + l0));
-          const double scale = kn * nr, elongation = nr * length;
-          if constexpr (j2)
-            axial = kn * elongation * l0 / rest;
-          gx = scale * qx, gy = scale * qy, gz = scale * qz;
-          return kn * elongation * elongation;
-        }
     }
 
     // Expands a row's one-byte stiffness codes into values, because a lookup through a code does
@@ -286,7 +235,7 @@ namespace dsem
               double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx, *axial = scratch + 4 * nx;
               energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
                 const double pl = j2 ? plastic_length(Pr, i, 1, c) : 0.0;
-                const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
+                const double w = RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
                                                        classic ? ks[i] : 0.0, gx[i], gy[i], gz[i], pl, axial[i]);
                 return live ? w : 0.0;
               });
@@ -338,9 +287,9 @@ namespace dsem
             const double plA = j2 ? plastic_length(Pr, i, offA, cA) : 0.0;
             const double plB = j2 ? plastic_length(Pr, i, offB, cB) : 0.0;
             const double w =
-              bond_law<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA, live ? knA[i] : 0.0,
+              RowBondLaw::evaluate<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA, live ? knA[i] : 0.0,
                                     classic && live ? ksA[i] : 0.0, gxA, gyA, gzA, plA, axialA) +
-              bond_law<classic, j2>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB, live ? knB[i] : 0.0,
+              RowBondLaw::evaluate<classic, j2>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB, live ? knB[i] : 0.0,
                                     classic && live ? ksB[i] : 0.0, gxB, gyB, gzB, plB, axialB);
             sx[i] += gxA + gxB, sy[i] += gyA + gyB, sz[i] += gzA + gzB;
             txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
@@ -373,7 +322,7 @@ namespace dsem
             energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
               double gx, gy, gz, axial = 0;
               const double pl = j2 ? plastic_length(Pr, i, off, c) : 0.0;
-              const double w = bond_law<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
+              const double w = RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
                                                      live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz,
                                                      pl, axial);
               sx[i] += gx, sy[i] += gy, sz[i] += gz;
