@@ -235,8 +235,9 @@ namespace dsem
               double *gx = scratch + 6 * nx, *gy = gx + nx, *gz = gy + nx, *axial = scratch + 4 * nx;
               energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
                 const double pl = j2 ? plastic_length(Pr, i, 1, c) : 0.0;
-                const double w = RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
-                                                       classic ? ks[i] : 0.0, gx[i], gy[i], gz[i], pl, axial[i]);
+                const double w =
+                  RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n, kn[i],
+                                                    classic ? ks[i] : 0.0, gx[i], gy[i], gz[i], pl, axial[i]);
                 return live ? w : 0.0;
               });
               double *tx = sx + D.off, *ty = sy + D.off, *tz = sz + D.off;
@@ -287,10 +288,12 @@ namespace dsem
             const double plA = j2 ? plastic_length(Pr, i, offA, cA) : 0.0;
             const double plB = j2 ? plastic_length(Pr, i, offB, cB) : 0.0;
             const double w =
-              RowBondLaw::evaluate<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA, live ? knA[i] : 0.0,
-                                    classic && live ? ksA[i] : 0.0, gxA, gyA, gzA, plA, axialA) +
-              RowBondLaw::evaluate<classic, j2>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB, live ? knB[i] : 0.0,
-                                    classic && live ? ksB[i] : 0.0, gxB, gyB, gzB, plB, axialB);
+              RowBondLaw::evaluate<classic, j2>(bxA[i] - ax_i, byA[i] - ay_i, bzA[i] - az_i, XA, l0A, nA,
+                                                live ? knA[i] : 0.0, classic && live ? ksA[i] : 0.0, gxA, gyA, gzA,
+                                                plA, axialA) +
+              RowBondLaw::evaluate<classic, j2>(bxB[i] - ax_i, byB[i] - ay_i, bzB[i] - az_i, XB, l0B, nB,
+                                                live ? knB[i] : 0.0, classic && live ? ksB[i] : 0.0, gxB, gyB, gzB,
+                                                plB, axialB);
             sx[i] += gxA + gxB, sy[i] += gyA + gyB, sz[i] += gzA + gzB;
             txA[i] -= gxA, tyA[i] -= gyA, tzA[i] -= gzA;
             txB[i] -= gxB, tyB[i] -= gyB, tzB[i] -= gzB;
@@ -322,9 +325,10 @@ namespace dsem
             energy += vector_loop(D.count, [&](int i, bool live) __attribute__((always_inline)) -> double {
               double gx, gy, gz, axial = 0;
               const double pl = j2 ? plastic_length(Pr, i, off, c) : 0.0;
-              const double w = RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
-                                                     live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz,
-                                                     pl, axial);
+              const double w =
+                RowBondLaw::evaluate<classic, j2>(bx[i] - ax[i], by[i] - ay[i], bz[i] - az[i], X, l0, n,
+                                                  live ? kn[i] : 0.0, classic && live ? ks[i] : 0.0, gx, gy, gz, pl,
+                                                  axial);
               sx[i] += gx, sy[i] += gy, sz[i] += gz;
               tx[i] -= gx, ty[i] -= gy, tz[i] -= gz;
               if constexpr (conjugate)

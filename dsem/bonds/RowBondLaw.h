@@ -18,9 +18,9 @@ namespace dsem
     // elongation) times l0 / l_p, the factor of the conjugate.
     template <bool classic, bool j2 = false>
     __attribute__((always_inline)) static inline double evaluate(double dx, double dy, double dz, const double X[3],
-                                                          double l0, const double n[3], double kn, double ks,
-                                                          double &gx, double &gy, double &gz, double plastic,
-                                                          double &axial)
+                                                                 double l0, const double n[3], double kn, double ks,
+                                                                 double &gx, double &gy, double &gz, double plastic,
+                                                                 double &axial)
     {
       (void)plastic, (void)axial;
       if constexpr (classic)
