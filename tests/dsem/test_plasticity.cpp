@@ -723,64 +723,115 @@ TEST(SpherePlasticity, LatticeStressReturnAtLargePlasticStrainKeepsTheVolumeAndR
   const Eigen::Matrix3d axial = Eigen::Vector3d(stretch * stretch, 1 / stretch, 1 / stretch).asDiagonal();
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   for (const Eigen::Matrix3d &C_p : {axial, Eigen::Matrix3d(R * axial * R.transpose())})
-  for (const bool with_shear : {false, true})
-    {
-      LatticeState from = system.initial_state();
-      const Eigen::Matrix3d C_inverse = C_p.inverse();
-      for (std::size_t s = 0; s < n; ++s)
-        {
-          double *p = &from.plastic_strain[6 * s];
-          p[0] = 0.5 * (C_p(0, 0) - 1), p[1] = 0.5 * (C_p(1, 1) - 1), p[2] = 0.5 * (C_p(2, 2) - 1);
-          p[3] = 0.5 * C_p(1, 2), p[4] = 0.5 * C_p(0, 2), p[5] = 0.5 * C_p(0, 1);
-          from.equivalent_plastic_strain[s] = std::log(stretch);
-        }
-      const double sigma[6] = {-2e9 * C_inverse(0, 0), -2e9 * C_inverse(1, 1), -2e9 * C_inverse(2, 2),
-                               -2e9 * C_inverse(1, 2) + (with_shear ? 150e6 : 0.0), -2e9 * C_inverse(0, 2),
-                               -2e9 * C_inverse(0, 1) + (with_shear ? 200e6 : 0.0)};
-      std::vector<double> conjugate(6 * n);
-      for (std::size_t s = 0; s < n; ++s)
-        for (int c = 0; c < 6; ++c)
-          conjugate[6 * s + c] = sigma[c] * system.volume()[s];
-      // The von Mises stress of sigma less its pressure along C_p^-1, computed here apart.
-      const double inverse[6] = {C_inverse(0, 0), C_inverse(1, 1), C_inverse(2, 2),
-                                 C_inverse(1, 2), C_inverse(0, 2), C_inverse(0, 1)};
-      const double along = J2ReturnMapping::contract(inverse, sigma) / J2ReturnMapping::contract(inverse, inverse);
-      double D[6];
-      for (int c = 0; c < 6; ++c)
-        D[c] = sigma[c] - along * inverse[c];
-      const double von_mises = std::sqrt(1.5 * J2ReturnMapping::contract(D, D));
-      const std::vector<double> q = system.sphere_plasticity()->lattice_von_mises(conjugate, system.volume(), from);
-      for (std::size_t s = 0; s < n; ++s)
-        EXPECT_NEAR(q[s], von_mises, 1e-9 * 2e9) << s;
-      if (with_shear)
-        EXPECT_GT(von_mises, 1.5 * 250e6);
-      LatticeState to;
-      const std::size_t n_flowing =
-        system.sphere_plasticity()->return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, to);
-      if (!with_shear)
-        {
-          EXPECT_EQ(n_flowing, 0u) << "a pressure made spheres flow";
-          continue;
-        }
-      EXPECT_EQ(n_flowing, n);
-      double least = 1e300;
-      for (std::size_t s = 0; s < n; ++s)
-        {
-          double dp[6];
+    for (const bool with_shear : {false, true})
+      {
+        LatticeState from = system.initial_state();
+        const Eigen::Matrix3d C_inverse = C_p.inverse();
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            double *p = &from.plastic_strain[6 * s];
+            p[0] = 0.5 * (C_p(0, 0) - 1), p[1] = 0.5 * (C_p(1, 1) - 1), p[2] = 0.5 * (C_p(2, 2) - 1);
+            p[3] = 0.5 * C_p(1, 2), p[4] = 0.5 * C_p(0, 2), p[5] = 0.5 * C_p(0, 1);
+            from.equivalent_plastic_strain[s] = std::log(stretch);
+          }
+        const double sigma[6] = {-2e9 * C_inverse(0, 0), -2e9 * C_inverse(1, 1), -2e9 * C_inverse(2, 2),
+                                 -2e9 * C_inverse(1, 2) + (with_shear ? 150e6 : 0.0), -2e9 * C_inverse(0, 2),
+                                 -2e9 * C_inverse(0, 1) + (with_shear ? 200e6 : 0.0)};
+        std::vector<double> conjugate(6 * n);
+        for (std::size_t s = 0; s < n; ++s)
           for (int c = 0; c < 6; ++c)
-            dp[c] = to.plastic_strain[6 * s + c] - from.plastic_strain[6 * s + c];
-          const double *p = &to.plastic_strain[6 * s];
-          const Eigen::Matrix3d C = (Eigen::Matrix3d() << 1 + 2 * p[0], 2 * p[5], 2 * p[4], 2 * p[5], 1 + 2 * p[1],
-                                     2 * p[3], 2 * p[4], 2 * p[3], 1 + 2 * p[2])
-                                      .finished();
-          EXPECT_NEAR(C.determinant(), 1.0, 1e-12) << s;
-          const double release = J2ReturnMapping::contract(&conjugate[6 * s], dp);
-          const double d_alpha = to.equivalent_plastic_strain[s] - from.equivalent_plastic_strain[s];
-          EXPECT_GT(d_alpha, 0.0) << s;
-          least = std::min(least, release / (von_mises * system.volume()[s] * d_alpha));
-          EXPECT_GT(release, 0.0) << s;
-        }
-      std::printf("large plastic strain under 2 GPa pressure and shear: least conjugate : dp / (q V d_alpha) = %.4f\n",
-                  least);
-    }
+            conjugate[6 * s + c] = sigma[c] * system.volume()[s];
+        // The von Mises stress of sigma less its pressure along C_p^-1, computed here apart.
+        const double inverse[6] = {C_inverse(0, 0), C_inverse(1, 1), C_inverse(2, 2),
+                                   C_inverse(1, 2), C_inverse(0, 2), C_inverse(0, 1)};
+        const double along = J2ReturnMapping::contract(inverse, sigma) / J2ReturnMapping::contract(inverse, inverse);
+        double D[6];
+        for (int c = 0; c < 6; ++c)
+          D[c] = sigma[c] - along * inverse[c];
+        const double von_mises = std::sqrt(1.5 * J2ReturnMapping::contract(D, D));
+        const std::vector<double> q = system.sphere_plasticity()->lattice_von_mises(conjugate, system.volume(), from);
+        for (std::size_t s = 0; s < n; ++s)
+          EXPECT_NEAR(q[s], von_mises, 1e-9 * 2e9) << s;
+        if (with_shear)
+          EXPECT_GT(von_mises, 1.5 * 250e6);
+        LatticeState to;
+        const SpherePlasticity &plasticity = *system.sphere_plasticity();
+        const std::size_t n_flowing =
+          plasticity.return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, to);
+        if (!with_shear)
+          {
+            EXPECT_EQ(n_flowing, 0u) << "a pressure made spheres flow";
+            continue;
+          }
+        EXPECT_EQ(n_flowing, n);
+        double least = 1e300;
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            double dp[6];
+            for (int c = 0; c < 6; ++c)
+              dp[c] = to.plastic_strain[6 * s + c] - from.plastic_strain[6 * s + c];
+            const double *p = &to.plastic_strain[6 * s];
+            const Eigen::Matrix3d C = (Eigen::Matrix3d() << 1 + 2 * p[0], 2 * p[5], 2 * p[4], 2 * p[5], 1 + 2 * p[1],
+                                       2 * p[3], 2 * p[4], 2 * p[3], 1 + 2 * p[2])
+                                        .finished();
+            EXPECT_NEAR(C.determinant(), 1.0, 1e-12) << s;
+            const double release = J2ReturnMapping::contract(&conjugate[6 * s], dp);
+            const double d_alpha = to.equivalent_plastic_strain[s] - from.equivalent_plastic_strain[s];
+            EXPECT_GT(d_alpha, 0.0) << s;
+            least = std::min(least, release / (von_mises * system.volume()[s] * d_alpha));
+            EXPECT_GT(release, 0.0) << s;
+          }
+        std::printf("large plastic strain under 2 GPa pressure and shear: "
+                    "least conjugate : dp / (q V d_alpha) = %.4f\n",
+                    least);
+      }
+}
+
+TEST(SpherePlasticity, LatticeStressReturnIntoAReusedStateEqualsOneIntoAFreshState)
+{
+  // A hollow tube along x (its bore a void): the return on the lattice's stress visits only the
+  // rows that hold spheres, and copies `from` into `to` only there when `to` already has the
+  // right size (an empty site's plastic strain is zero in every state). A `to` reused from an
+  // earlier call, holding other values on every sphere, must end bit for bit like a fresh one,
+  // with spheres flowing and others not.
+  const double L = 1e-3;
+  Model m = dsem_test::box_model({{8, 7, 7}}, L, 200e9, 0.3);
+  m.geometry.voids.push_back(Region::parse("box(-1, 0.0015, 0.0015, 1, 0.0045, 0.0045)"));
+  m.material.plasticity = PlasticityModel::j2;
+  m.material.yield_stress = 250e6;
+  m.analysis.type = Analysis::Type::dynamic;
+  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+  settings.j2_stress = J2Stress::lattice;
+  const DsemSystem system(m, settings);
+  const CubicLattice &lattice = system.lattice();
+  const std::size_t n = system.n_spheres();
+  ASSERT_EQ(lattice.n_empty_sites(), 8u * 3 * 3); // 9 of the 49 rows are empty
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> strain(-1e-3, 1e-3), stress(-150e6, 150e6);
+  auto random_state = [&]() {
+    LatticeState state = system.initial_state();
+    for (std::size_t s = 0; s < n; ++s)
+      if (!lattice.is_empty_site(s))
+        for (int c = 0; c < 6; ++c)
+          state.plastic_strain[6 * s + c] = strain(random);
+    return state;
+  };
+  std::vector<double> conjugate(6 * n, 0.0);
+  for (std::size_t s = 0; s < n; ++s)
+    for (int c = 0; c < 6; ++c)
+      conjugate[6 * s + c] = stress(random) * system.volume()[s];
+  const SpherePlasticity &plasticity = *system.sphere_plasticity();
+  const LatticeState from = random_state(), earlier = random_state();
+  LatticeState fresh, reused;
+  plasticity.return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), earlier, reused);
+  ASSERT_EQ(reused.plastic_strain.size(), from.plastic_strain.size());
+  const std::size_t n_fresh =
+    plasticity.return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, fresh);
+  const std::size_t n_reused =
+    plasticity.return_on_lattice_stress(conjugate, system.volume(), system.stiffness(), from, reused);
+  EXPECT_GT(n_fresh, 0u);
+  EXPECT_LT(n_fresh, lattice.n_occupied_sites());
+  EXPECT_EQ(n_reused, n_fresh);
+  EXPECT_EQ(reused.plastic_strain, fresh.plastic_strain);
+  EXPECT_EQ(reused.equivalent_plastic_strain, fresh.equivalent_plastic_strain);
 }
