@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -523,6 +524,24 @@ TEST(J2Plasticity, ExplicitBendingHingeClosesTheEnergyBalance)
 
 namespace
 {
+  // A steel box of n spheres for explicit dynamics with j2 (250 MPa, no hardening), and settings
+  // that return it on the lattice's stress (objective springs, cell rule).
+  Model j2_box(std::array<int, 3> n, double L)
+  {
+    Model m = dsem_test::box_model(n, L, 200e9, 0.3);
+    m.material.plasticity = PlasticityModel::j2;
+    m.material.yield_stress = 250e6;
+    m.analysis.type = Analysis::Type::dynamic;
+    return m;
+  }
+
+  DsemSettings lattice_return_settings(double L)
+  {
+    DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
+    settings.j2_stress = J2Stress::lattice;
+    return settings;
+  }
+
   // Von Mises stress over the flow stress of every sphere, on the lattice's own stress conjugate to
   // its plastic strain (what DSEM/j2 stress = lattice returns) at u and `state`.
   std::vector<double> lattice_stress_over_flow_stress(const DsemSystem &system, const VectorField &u,
@@ -709,13 +728,7 @@ TEST(SpherePlasticity, LatticeStressReturnAtLargePlasticStrainKeepsTheVolumeAndR
   // 2 GPa pressure alone no sphere flows; with a shear beyond yield added every sphere flows,
   // keeps det(I + 2 p) = 1 and releases energy, conjugate : dp > 0.
   const double L = 1e-3;
-  Model m = dsem_test::box_model({{5, 4, 3}}, L, 200e9, 0.3);
-  m.material.plasticity = PlasticityModel::j2;
-  m.material.yield_stress = 250e6;
-  m.analysis.type = Analysis::Type::dynamic;
-  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
-  settings.j2_stress = J2Stress::lattice;
-  const DsemSystem system(m, settings);
+  const DsemSystem system(j2_box({{5, 4, 3}}, L), lattice_return_settings(L));
   const std::size_t n = system.n_spheres();
   const double stretch = 1.4;
   // The stretch along x, and along a skew axis (C_p with every shear component: the pressure's
@@ -795,14 +808,9 @@ TEST(SpherePlasticity, LatticeStressReturnIntoAReusedStateEqualsOneIntoAFreshSta
   // earlier call, holding other values on every sphere, must end bit for bit like a fresh one,
   // with spheres flowing and others not.
   const double L = 1e-3;
-  Model m = dsem_test::box_model({{8, 7, 7}}, L, 200e9, 0.3);
+  Model m = j2_box({{8, 7, 7}}, L);
   m.geometry.voids.push_back(Region::parse("box(-1, 0.0015, 0.0015, 1, 0.0045, 0.0045)"));
-  m.material.plasticity = PlasticityModel::j2;
-  m.material.yield_stress = 250e6;
-  m.analysis.type = Analysis::Type::dynamic;
-  DsemSettings settings = dsem_test::settings(StiffnessModel::objective, BoundaryRule::cell, L);
-  settings.j2_stress = J2Stress::lattice;
-  const DsemSystem system(m, settings);
+  const DsemSystem system(m, lattice_return_settings(L));
   const CubicLattice &lattice = system.lattice();
   const std::size_t n = system.n_spheres();
   ASSERT_EQ(lattice.n_empty_sites(), 8u * 3 * 3); // 9 of the 49 rows are empty
