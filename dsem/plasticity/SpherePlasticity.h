@@ -71,8 +71,9 @@ namespace dsem
     // its neighbours flowed alike: exact under uniform flow, short of the yield surface where a
     // sphere flows alone (the caller repeats the return until no sphere exceeds its flow stress
     // by more than `tolerance`), so that the flow does not overshoot and store energy. The fitted
-    // strain and the free faces play no part. to: from with the flow added. Returns the number
-    // of spheres that flowed.
+    // strain and the free faces play no part. to: from with the flow added (a `to` of the right
+    // size is written on the rows holding spheres only: its empty sites must hold zero, as in every
+    // state). Returns the number of spheres that flowed.
     std::size_t return_on_lattice_stress(const std::vector<double> &conjugate, const std::vector<double> &volume,
                                          const LatticeStiffness &stiffness, const LatticeState &from, LatticeState &to,
                                          double tolerance = 0.0) const;
