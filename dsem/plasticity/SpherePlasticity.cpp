@@ -225,6 +225,15 @@ namespace dsem
   SpherePlasticity::SpherePlasticity(const CubicLattice &lattice, const Material &m)
     : lattice_(lattice), law_(m)
   {
+    // The bond directions' X X depend on the spacing only, not on which bonds exist.
+    const double L = lattice_.spacing();
+    for (int d = 0; d < nd; ++d)
+      {
+        const auto &e = CubicLattice::directions()[d];
+        const double X[3] = {L * e[0], L * e[1], L * e[2]};
+        direction_products_[d] = {X[0] * X[0], X[1] * X[1], X[2] * X[2], 2 * X[1] * X[2], 2 * X[0] * X[2],
+                                  2 * X[0] * X[1], L * L * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])};
+      }
     rebuild();
   }
 
@@ -242,13 +251,6 @@ namespace dsem
     weights_.clear();
     one_sided_.clear();
     bond_masks_.clear();
-    for (int d = 0; d < nd; ++d)
-      {
-        const auto &e = CubicLattice::directions()[d];
-        const double X[3] = {L * e[0], L * e[1], L * e[2]};
-        direction_products_[d] = {X[0] * X[0], X[1] * X[1], X[2] * X[2], 2 * X[1] * X[2], 2 * X[0] * X[2],
-                                  2 * X[0] * X[1], L * L * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])};
-      }
     std::map<std::uint32_t, std::uint16_t> known;
     for (std::size_t s = 0; s < n; ++s)
       {

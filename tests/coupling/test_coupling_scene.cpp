@@ -9,8 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace fs = std::filesystem;
 using dsemfem_test::read_text;
@@ -25,7 +23,6 @@ namespace
     fs::remove_all(p);
     return p;
   }
-
 } // namespace
 
 TEST(CouplingScene, BadInputExitsWithCode2NamingTheParameter)
