@@ -24,6 +24,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 
 namespace fem
 {
@@ -53,6 +54,46 @@ namespace fem
     }
 
     std::string region_text(const dsem::Region &r) { return r.text.empty() ? std::string("(region)") : r.text; }
+
+    // Removes from the box mesh `coarse` the cells whose centres lie inside a Geometry void (by
+    // more than tol), so the hole is made of whole cells; throws dsem::InputError naming
+    // Geometry/voids when a void holds no cell centre or nothing is left.
+    void remove_void_cells(Triangulation<3> &coarse, const std::vector<dsem::Region> &voids, const double tol)
+    {
+      if (voids.empty())
+        return;
+      // A cell belongs to a void when its centre does, as a DSEM lattice site does: the hole follows
+      // cell faces, so a void whose faces lie on mesh planes is cut exactly.
+      std::set<Triangulation<3>::active_cell_iterator> removed;
+      std::vector<unsigned int> n_removed(voids.size(), 0);
+      for (const auto &cell : coarse.active_cell_iterators())
+        {
+          const Point<3> c = cell->center();
+          for (std::size_t v = 0; v < voids.size(); ++v)
+            {
+              bool inside = true;
+              for (unsigned int d = 0; d < 3; ++d)
+                inside = inside && c[d] > voids[v].lower[d] + tol && c[d] < voids[v].upper[d] - tol;
+              if (inside)
+                {
+                  removed.insert(cell);
+                  ++n_removed[v];
+                }
+            }
+        }
+      for (std::size_t v = 0; v < voids.size(); ++v)
+        if (n_removed[v] == 0)
+          throw dsem::InputError("Geometry/voids", voids[v].text,
+                                 "a void that holds the centre of at least one cell of the FEM box mesh "
+                                 "(FEM/subdivisions: its cells are removed whole)");
+      if (removed.size() == coarse.n_active_cells())
+        throw dsem::InputError("Geometry/voids", voids.front().text,
+                               "voids that leave at least one cell of the FEM box mesh outside them");
+      Triangulation<3> cut;
+      GridGenerator::create_triangulation_with_removed_cells(coarse, removed, cut);
+      coarse.clear();
+      coarse.copy_triangulation(cut);
+    }
   } // namespace
 
   SolidMechanicsProblem::SolidMechanicsProblem(const dsem::Model &model, const FemSettings &settings,
@@ -155,15 +196,19 @@ namespace fem
         const std::vector<unsigned int> repetitions(settings_.subdivisions.begin(), settings_.subdivisions.end());
         GridGenerator::subdivided_hyper_rectangle(coarse, repetitions, Point<dim>(g.origin[0], g.origin[1], g.origin[2]),
                                                   Point<dim>(upper[0], upper[1], upper[2]));
-        // Cracks along cell faces are cut into the box mesh; a Gmsh mesh must contain its own.
         double cell_size = std::numeric_limits<double>::max();
         for (unsigned int d = 0; d < dim; ++d)
           cell_size = std::min(cell_size, g.size[d] / settings_.subdivisions[d]);
+        remove_void_cells(coarse, g.voids, 1e-6 * cell_size);
+        // Cracks along cell faces are cut into the box mesh; a Gmsh mesh must contain its own.
         SlitMesh::cut(coarse, g.cracks, g.origin, upper, 1e-6 * cell_size);
       }
     else
       {
         const std::string &file = settings_.mesh_file;
+        if (!g.voids.empty())
+          throw dsem::InputError("Geometry/voids", g.voids.front().text,
+                                 "empty with FEM/mesh file = " + file + " (a mesh file must contain its own holes)");
         std::ifstream in(file);
         if (!in)
           throw dsem::InputError("FEM/mesh file", file, "a readable Gmsh .msh file (path relative to the scene)");

@@ -89,9 +89,9 @@ namespace fem
     // same DoF component.
     void add_displacement_condition(DisplacementCondition condition);
     // Mesh, DoFs, constraints, regions, loads, mass. Throws dsem::InputError for scene input
-    // the mesh cannot honour (unreadable mesh file, region without nodes, ...). Cracks of the
-    // Geometry are the mesh file's business (its crack faces are free boundaries); the box mesh
-    // refuses them (in the constructor).
+    // the mesh cannot honour (unreadable mesh file, region without nodes, ...). The box mesh
+    // gets the Geometry's cracks cut along cell faces and its voids removed as whole cells; a
+    // mesh file must contain its own cracks (free boundaries) and holes (voids are refused).
     void setup();
 
     // ---- discretisation ---------------------------------------------------------------------

@@ -604,6 +604,7 @@ namespace dsemfem
                       {"b_bar", settings_.b_bar},
                       {"cells", p.triangulation().n_global_active_cells()},
                       {"dofs", p.n_dofs()},
+                      {"volume", p.volume()},
                       {"mpi_ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
                       {"linear_solver", solver},
                       {"mesh_file", settings_.mesh_file},

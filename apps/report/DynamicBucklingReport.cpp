@@ -6,6 +6,7 @@
 #include "apps/scene/DsemSection.h"
 #include "apps/scene/Scene.h"
 #include "dsem/base/InputError.h"
+#include "dsem/base/NumberText.h"
 #include "dsem/base/RunFailure.h"
 #include "dsem/base/Stopwatch.h"
 #include "dsem/io/AtomicFile.h"
@@ -144,7 +145,8 @@ namespace dsemfem
         existing_.push_back(read_existing(run));
     if (options_.fem_reference)
       {
-        auto fem = read_scene(options_.scene_file, options_.overrides, fem_overrides());
+        const double end_time = read_scene(options_.scene_file, options_.overrides, {})->model().analysis.end_time;
+        auto fem = read_scene(options_.scene_file, options_.overrides, fem_overrides(end_time));
         SceneRunner::make(*fem);
       }
   }
@@ -330,13 +332,14 @@ namespace dsemfem
     return {"DSEM/boundary rule = " + rule};
   }
 
-  std::vector<std::string> DynamicBucklingReport::fem_overrides() const
+  std::vector<std::string> DynamicBucklingReport::fem_overrides(const double reference_time) const
   {
-    // The same strip, elastic, without the imperfection pressure, prestressed by the platen's
-    // displacement at a small time (a linear analysis: the factor scales any reference).
+    // The same specimen, elastic, without the imperfection loads, prestressed by the platen's
+    // displacement at the reference time (a linear analysis: the factor scales any reference).
+    const std::string time = dsem::number_text(reference_time, 17);
     return {"modules = fem",
             "Analysis/type = static",
-            "Analysis/end time = 1e-4",
+            "Analysis/end time = " + time,
             "Analysis/load steps = 1",
             "Material/plasticity = none",
             "Loads/pressure = ",
@@ -344,7 +347,7 @@ namespace dsemfem
             "Output/field outputs = 1",
             "Output/field times = ",
             "Buckling/enabled = true",
-            "Buckling/reference time = 1e-4",
+            "Buckling/reference time = " + time,
             "Buckling/number of modes = 2"};
   }
 
@@ -523,13 +526,13 @@ namespace dsemfem
                           {"end_probe", options_.end_probe},
                           {"deflection_probe", options_.deflection_probe}};
 
-    // The FEM linear buckling load of the same strip (elastic; the onset the platen load would
-    // reach without plasticity).
+    // The FEM linear buckling load of the same specimen (elastic; the onset the platen load
+    // would reach without plasticity).
     double fem_load = 0;
     if (options_.fem_reference)
       {
-        folder.message("FEM linear buckling of the strip (reference)");
-        auto scene = read_scene(options_.scene_file, options_.overrides, fem_overrides());
+        folder.message("FEM linear buckling of the specimen (reference)");
+        auto scene = read_scene(options_.scene_file, options_.overrides, fem_overrides(model.analysis.end_time));
         auto runner = SceneRunner::make(*scene);
         const dsem::Stopwatch start;
         nlohmann::json s;
@@ -543,7 +546,7 @@ namespace dsemfem
         const auto &b = s.at("buckling");
         const auto &critical = b.at("critical_reaction_forces").at(options_.load_reaction);
         if (critical.empty())
-          throw dsem::RunFailure("the FEM buckling analysis of the strip found no buckling mode");
+          throw dsem::RunFailure("the FEM buckling analysis of the specimen found no buckling mode");
         fem_load = std::abs(critical.at(0).at(0).get<double>());
         report["fem_buckling"] = {{"folder", "fem_buckling"},
                                   {"critical_load", fem_load},

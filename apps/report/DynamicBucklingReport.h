@@ -108,8 +108,10 @@ namespace dsemfem
                            std::ostream &peaks_csv) const;
     // The checks every dynamic run's scene must pass (DSEM, dynamic, the probes and reaction).
     void check_run_scene(const Scene &scene, const std::string &source) const;
-    // Scene overrides that turn the dynamic scene into the FEM linear buckling analysis.
-    std::vector<std::string> fem_overrides() const;
+    // Scene overrides that turn the dynamic scene into the FEM linear buckling analysis,
+    // prestressed by the platen's displacement at reference_time (the scene's end time: a
+    // platen that rests at first, as the tube's does, has moved by then).
+    std::vector<std::string> fem_overrides(double reference_time) const;
     std::vector<std::string> rule_overrides(const std::string &rule) const;
 
     Options options_;

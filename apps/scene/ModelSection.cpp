@@ -58,11 +58,13 @@ namespace dsemfem
                    "in-plane direction and half-extents. Each must lie inside the body.\n"
                    "Example: slit(0.09, 0.1, 0.11, 0.1)");
     s.declare_text("voids", "", "a ';'-separated list of box(x0, y0, z0, x1, y1, z1)",
-                   "Empty boxes cut out of the body, e.g. the bore of a square tube. DSEM only (modules = dsem,\n"
-                   "one MPI rank): the lattice sites strictly inside a void hold no sphere (no bonds, no mass, in\n"
-                   "no region, never in contact, not written to the fields), so a sphere next to a void is a\n"
-                   "surface sphere. Each void must overlap the body (it may reach beyond it), hold at least\n"
-                   "one lattice site, and leave spheres outside the voids.\n"
+                   "Empty boxes cut out of the body, e.g. the bore of a square tube (modules = dsem on one MPI\n"
+                   "rank, or fem; not hybrid). DSEM: the lattice sites strictly inside a void hold no sphere (no\n"
+                   "bonds, no mass, in no region, never in contact, not written to the fields), so a sphere next\n"
+                   "to a void is a surface sphere. FEM: the box mesh loses the cells whose centres lie inside a\n"
+                   "void (put cell faces on the void's faces with FEM/subdivisions; a mesh file must contain its\n"
+                   "own holes). Each void must overlap the body (it may reach beyond it), hold at least one\n"
+                   "lattice site or cell centre, and leave spheres or cells outside the voids.\n"
                    "Example (a 40 x 40 mm tube with 2 mm walls along x): box(-1, 0.002, 0.002, 1, 0.038, 0.038)");
     s.leave_subsection();
 

@@ -35,10 +35,11 @@ namespace dsemfem
         schema_->check_ranges(*prm_);
         modules_ = ModelSection::parse_modules(*prm_);
         model_ = ModelSection::parse(*prm_);
-        // Voids are lattice sites without spheres; the FE mesh is a box.
-        if (modules_.name != "dsem" && !model_.geometry.voids.empty())
+        // Voids are lattice sites without spheres in DSEM and removed cells of the FEM box mesh;
+        // the coupling's overlap and patch are boxes of the whole body.
+        if (modules_.name == "hybrid" && !model_.geometry.voids.empty())
           throw dsem::InputError("Geometry/voids", model_.geometry.voids.front().text,
-                                 "empty with modules = " + modules_.name + " (voids are for modules = dsem)");
+                                 "empty with modules = hybrid (voids are for modules = dsem or fem)");
       }
     catch (const dsem::InputError &e)
       {

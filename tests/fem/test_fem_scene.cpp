@@ -83,6 +83,11 @@ TEST(FemScene, BadInputExitsWithCode2NamingTheParameter)
     {"--set 'Output/probes = far : box(1, 1, 1, 2, 2, 2)'", "Output/probes"},
     {"--set 'Analysis/type = dynamic' --set 'Analysis/time step = 1e-3'", "Analysis/time step"},
     {"--set 'Geometry/cracks = slit(0.05, 0, 0.05, 0.001)'", "Geometry/cracks"},
+    {"--set 'Geometry/voids = box(0.04, -1, -1, 0.0401, 1, 1)'", "Geometry/voids"}, // no cell centre in it
+    {"--set 'Geometry/voids = box(-1, -1, -1, 1, 1, 1)'", "Geometry/voids"},        // no cell left
+    {"--set 'Geometry/voids = box(0.04, -1, -1, 0.05, 1, 1)' --set 'FEM/mesh file = " + std::string(DSEMFEM_SOURCE_DIR) +
+       "/tests/fem/data/two_hex_distorted.msh'",
+     "Geometry/voids"}, // a mesh file has its own holes
   };
   for (const auto &[arguments, parameter] : cases)
     {
@@ -236,6 +241,31 @@ TEST(FemScene, StripBucklingSceneWithTheFiniteStrainOnset)
   EXPECT_LT(o.at("bracket").get<double>(), 1e-2);
   const double linear = s.at("buckling").at("critical_reaction_forces").at("platen")[0][0].get<double>();
   EXPECT_NEAR(o.at("reaction_forces").at("platen")[0].get<double>() / linear, 1.0, 2e-3);
+}
+
+TEST(FemScene, TubeBucklingSceneCutsTheBoreAndBucklesTheWallsAsLongPlates)
+{
+  // The tube scene 304 mm long (a/b = 8 between the clamped ends): its walls buckle as long plates
+  // simply supported at the corners, sigma_cr = 4 pi^2 D / (b^2 t) with b = 38 mm between the
+  // walls' mid-planes (2.0029 GPa; 0.9972 of it measured, docs/validation.md). The bore's cells
+  // are removed whole: 76 x 20 x 20 cells less the 76 x 18 x 18 in the void.
+  const fs::path out = fresh_folder("tube_buckling");
+  const Result r = dsemfem("run " + scene("fem_tube_buckling.prm") +
+                           " --set 'Output/write fields = false' --set 'Geometry/size = 0.304, 0.04, 0.04'"
+                           " --set 'FEM/subdivisions = 76, 20, 20' --set 'Buckling/number of modes = 2'"
+                           " --set 'Output/probes = wall : point(0.152, 0.02, 0.04)' --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = read_json(out / "summary.json");
+  const double area = 0.04 * 0.04 - 0.036 * 0.036;
+  EXPECT_EQ(s.at("fem").at("cells").get<unsigned int>(), 76u * (20u * 20u - 18u * 18u));
+  EXPECT_NEAR(s.at("fem").at("volume").get<double>(), 0.304 * area, 1e-12 * 0.304 * area);
+  // Prestress: the platen's 0.1 mm shortening carries E A (0.1 mm / L), a little more with the
+  // Poisson expansion held at the clamped ends (+0.4%).
+  const double reference = -s.at("results").at("reaction_forces").at("platen")[0].get<double>();
+  EXPECT_NEAR(reference / (200e9 * area * 1e-4 / 0.304), 1.0, 0.01);
+  const double critical = -s.at("buckling").at("critical_reaction_forces").at("platen")[0][0].get<double>();
+  const double kirchhoff = 4 * M_PI * M_PI * 200e9 / (12 * 0.91) * std::pow(0.002 / 0.038, 2);
+  EXPECT_NEAR(critical / area / kirchhoff, 1.0, 0.01);
 }
 
 TEST(FemScene, BadBucklingInputExitsWithCode2)
