@@ -168,7 +168,7 @@ def main(out):
              f"Squash load σ_y A = {squash / 1e3:.2f} kN (σ_y = {report['yield_stress'] / 1e6:.0f} MPa, "
              f"A = {1e6 * report['cross_section_area']:.1f} mm²)."]
     if fem:
-        lines.append(f"FEM linear (elastic) buckling load of the same strip: {fem / 1e3:.2f} kN "
+        lines.append(f"FEM linear (elastic) buckling load of the same specimen (no imperfection): {fem / 1e3:.2f} kN "
                      f"(`fem_buckling/`, factors {', '.join(f'{x:.4g}' for x in report['fem_buckling']['factors'])}).")
     lines += ["", f"Load = platen reaction, smoothed by a centred moving average over "
               f"{1e6 * report['smoothing_window_s']:.0f} µs; a peak counts once the smoothed load has fallen by "
