@@ -65,24 +65,19 @@ namespace fem
       // A cell belongs to a void when its centre does, as a DSEM lattice site does: the hole follows
       // cell faces, so a void whose faces lie on mesh planes is cut exactly.
       std::set<Triangulation<3>::active_cell_iterator> removed;
-      std::vector<unsigned int> n_removed(voids.size(), 0);
+      std::vector<bool> holds_a_cell(voids.size(), false);
       for (const auto &cell : coarse.active_cell_iterators())
         {
           const Point<3> c = cell->center();
           for (std::size_t v = 0; v < voids.size(); ++v)
-            {
-              bool inside = true;
-              for (unsigned int d = 0; d < 3; ++d)
-                inside = inside && c[d] > voids[v].lower[d] + tol && c[d] < voids[v].upper[d] - tol;
-              if (inside)
-                {
-                  removed.insert(cell);
-                  ++n_removed[v];
-                }
-            }
+            if (dsem::Geometry::strictly_inside(voids[v], {{c[0], c[1], c[2]}}, tol))
+              {
+                removed.insert(cell);
+                holds_a_cell[v] = true;
+              }
         }
       for (std::size_t v = 0; v < voids.size(); ++v)
-        if (n_removed[v] == 0)
+        if (!holds_a_cell[v])
           throw dsem::InputError("Geometry/voids", voids[v].text,
                                  "a void that holds the centre of at least one cell of the FEM box mesh "
                                  "(FEM/subdivisions: its cells are removed whole)");
